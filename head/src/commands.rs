@@ -1,0 +1,256 @@
+//! The `simulate` and `size` commands: read a vehicle file, run simcore, format the result as a
+//! table or as one JSON object. Units are converted here, at the edge (mpg, mph, kW).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use serde_json::{json, Value};
+use simcore::cycle::{BuiltinCycle, DriveCycle};
+use simcore::procedures::{run_drive_cycle, run_two_cycle, Procedure};
+use simcore::sim::{CycleResult, Trace};
+use simcore::sizing;
+use simcore::units::{mps_to_mph, M_PER_MILE};
+use simcore::vehicle::{build, Vehicle, VehicleSpec};
+
+/// Arguments of `cafesim simulate`.
+#[derive(Debug, Clone)]
+pub struct SimulateArgs {
+    /// Vehicle file.
+    pub vehicle: PathBuf,
+    /// Procedure name.
+    pub procedure: String,
+    /// Step (s).
+    pub step: f64,
+    /// A user drive trace instead of the procedure.
+    pub trace: Option<PathBuf>,
+    /// Where to write the time series.
+    pub record: Option<PathBuf>,
+    /// JSON output.
+    pub json: bool,
+}
+
+fn load(path: &Path) -> Result<(VehicleSpec, Vehicle)> {
+    let spec = VehicleSpec::from_path(path)?;
+    let base = path.parent().unwrap_or_else(|| Path::new("."));
+    let veh = build(&spec, base)
+        .with_context(|| format!("building the vehicle of {}", path.display()))?;
+    Ok((spec, veh))
+}
+
+fn cycle_json(r: &CycleResult) -> Value {
+    json!({
+        "cycle": r.cycle,
+        "distance_mi": r.distance_m / M_PER_MILE,
+        "fuel_kg": r.fuel_kg,
+        "fuel_l": r.fuel_l,
+        "mpg": r.mpg,
+        "gal_per_100mi": r.gal_per_100mi,
+        "l_per_100km": r.l_per_100km,
+        "co2_g_per_mi": r.co2_g_per_mi,
+        "engine_efficiency": r.engine_efficiency,
+        "shifts": r.shifts,
+        "time_in_gear_s": r.time_in_gear_s,
+        "lockup_share": r.lockup_share,
+        "fuel_cut_s": r.fuel_cut_s,
+        "deac_s": r.deac_s,
+        "idle_s": r.idle_s,
+        "trace_miss_s": r.trace_miss_s,
+        "trace_miss_distance_m": r.trace_miss_distance_m,
+        "max_speed_error_mph": mps_to_mph(r.max_speed_error_mps),
+        "energy_j": r.energy,
+    })
+}
+
+fn cycle_line(out: &mut String, r: &CycleResult) {
+    let _ = writeln!(
+        out,
+        "{:<8} {:>7.3} mi {:>7.2} mpg {:>6.2} L/100km {:>6.1} gCO2/mi  eff {:>4.1} %  shifts {:>3} (up {:>3})  lock-up {:>5.1} %  fuel cut {:>6.1} s  deac {:>6.1} s  trace miss {:>5.1} s",
+        r.cycle,
+        r.distance_m / M_PER_MILE,
+        r.mpg,
+        r.l_per_100km,
+        r.co2_g_per_mi,
+        r.engine_efficiency * 100.0,
+        r.shifts.total,
+        r.shifts.up,
+        r.lockup_share * 100.0,
+        r.fuel_cut_s,
+        r.deac_s,
+        r.trace_miss_s
+    );
+}
+
+fn write_traces(path: &Path, traces: &[(String, Trace)]) -> Result<()> {
+    let mut text = String::from("cycle,");
+    let mut first = true;
+    for (name, t) in traces {
+        let csv = t.to_csv();
+        let mut lines = csv.lines();
+        let header = lines.next().unwrap_or_default();
+        if first {
+            text.push_str(header);
+            text.push('\n');
+            first = false;
+        }
+        for l in lines {
+            text.push_str(name);
+            text.push(',');
+            text.push_str(l);
+            text.push('\n');
+        }
+    }
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+}
+
+/// `cafesim simulate`: returns the text to print.
+pub fn simulate(a: &SimulateArgs) -> Result<String> {
+    let (_, veh) = load(&a.vehicle)?;
+    let record = a.record.is_some();
+    let mut traces = Vec::new();
+    let mut out = String::new();
+    let mut obj =
+        json!({ "vehicle": veh.name, "step_s": a.step, "simulator": simcore::SIMULATOR_VERSION });
+    if let Some(tpath) = &a.trace {
+        let cyc = DriveCycle::from_csv_path(tpath)?;
+        let (r, t) = run_drive_cycle(&veh, &cyc, a.step, record)?;
+        cycle_line(&mut out, &r);
+        obj["cycles"] = json!([cycle_json(&r)]);
+        obj["shifts"] = json!({ r.cycle.clone(): r.shifts });
+        obj["trace_miss_s"] = json!({ r.cycle.clone(): r.trace_miss_s });
+        obj["mpg"] = json!(r.mpg);
+        if let Some(t) = t {
+            traces.push((r.cycle.clone(), t));
+        }
+    } else {
+        let procedure: Procedure = a.procedure.parse()?;
+        let mut cycles: Vec<CycleResult> = Vec::new();
+        match procedure {
+            Procedure::Epa2Cycle => {
+                let r = run_two_cycle(&veh, a.step)?;
+                let _ = writeln!(
+                    out,
+                    "{}\nFTP (cold-corrected, Eq 1) {:.2} mpg  {:.3} gal/100mi  {:.2} L/100km  {:.1} gCO2/mi\nHWFET {:.2} mpg\ncombined (55/45) {:.2} mpg  {:.3} gal/100mi  {:.2} L/100km  {:.1} gCO2/mi",
+                    veh.name,
+                    r.ftp.mpg,
+                    r.ftp.gal_per_100mi,
+                    r.ftp.l_per_100km,
+                    r.ftp.co2_g_per_mi,
+                    r.hwfet.mpg,
+                    r.combined_mpg,
+                    r.combined_gal_per_100mi,
+                    r.combined_l_per_100km,
+                    r.combined_co2_g_per_mi
+                );
+                obj["ftp_mpg"] = json!(r.ftp.mpg);
+                obj["ftp_gal_per_100mi"] = json!(r.ftp.gal_per_100mi);
+                obj["ftp_l_per_100km"] = json!(r.ftp.l_per_100km);
+                obj["ftp_co2_g_per_mi"] = json!(r.ftp.co2_g_per_mi);
+                obj["ftp_bag_fuel_l"] = json!(r.ftp.bag_fuel_l);
+                obj["hwfet_mpg"] = json!(r.hwfet.mpg);
+                obj["combined_mpg"] = json!(r.combined_mpg);
+                obj["combined_gal_per_100mi"] = json!(r.combined_gal_per_100mi);
+                obj["combined_l_per_100km"] = json!(r.combined_l_per_100km);
+                obj["combined_co2_g_per_mi"] = json!(r.combined_co2_g_per_mi);
+                cycles.push(r.udds);
+                cycles.push(r.hwfet);
+                if record {
+                    for c in [BuiltinCycle::Udds, BuiltinCycle::Hwfet] {
+                        if let (_, Some(t)) = simcore::procedures::run_cycle(&veh, c, a.step, true)?
+                        {
+                            traces.push((c.to_string(), t));
+                        }
+                    }
+                }
+            }
+            single => {
+                let c = match single {
+                    Procedure::Udds => BuiltinCycle::Udds,
+                    Procedure::Hwfet => BuiltinCycle::Hwfet,
+                    _ => BuiltinCycle::Us06,
+                };
+                let (r, t) = simcore::procedures::run_cycle(&veh, c, a.step, record)?;
+                obj[format!("{c}_mpg")] = json!(r.mpg);
+                if let Some(t) = t {
+                    traces.push((c.to_string(), t));
+                }
+                cycles.push(r);
+            }
+        }
+        for r in &cycles {
+            cycle_line(&mut out, r);
+        }
+        obj["shifts"] = Value::Object(
+            cycles
+                .iter()
+                .map(|r| (r.cycle.clone(), json!(r.shifts)))
+                .collect(),
+        );
+        obj["trace_miss_s"] = Value::Object(
+            cycles
+                .iter()
+                .map(|r| (r.cycle.clone(), json!(r.trace_miss_s)))
+                .collect(),
+        );
+        obj["cycles"] = Value::Array(cycles.iter().map(cycle_json).collect());
+    }
+    if let Some(p) = &a.record {
+        write_traces(p, &traces)?;
+    }
+    if a.json {
+        return Ok(format!("{}\n", serde_json::to_string_pretty(&obj)?));
+    }
+    Ok(out)
+}
+
+/// `cafesim size`: returns the text to print.
+pub fn size(path: &Path, json_out: bool) -> Result<String> {
+    let spec = VehicleSpec::from_path(path)?;
+    let base = path.parent().unwrap_or_else(|| Path::new("."));
+    let r = sizing::size(&spec, base)?;
+    if json_out {
+        return Ok(format!("{}\n", serde_json::to_string_pretty(&r)?));
+    }
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "sized engine power  {:.1} kW (grade alone needs {:.1} kW)",
+        r.engine_power_kw, r.grade_power_kw
+    );
+    let _ = writeln!(out, "engine mass         {:.1} kg", r.engine_mass_kg);
+    let _ = writeln!(
+        out,
+        "curb / test / GVWR  {:.0} / {:.0} / {:.0} kg",
+        r.curb_mass_kg, r.test_mass_kg, r.gvwr_kg
+    );
+    let _ = writeln!(
+        out,
+        "0-60 mph            {:.2} s (target {:.1})",
+        r.zero_to_sixty_s, r.targets.zero_to_sixty_s
+    );
+    let _ = writeln!(
+        out,
+        "50-80 mph           {:.2} s (target {:.1})",
+        r.fifty_to_eighty_s, r.targets.fifty_to_eighty_s
+    );
+    let _ = writeln!(
+        out,
+        "6 % grade at GVWR   {:.1} mph (target {:.0})",
+        r.grade_speed_mph,
+        mps_to_mph(r.targets.grade_speed_mps)
+    );
+    let _ = writeln!(out, "binding constraint  {:?}", r.binding);
+    let _ = writeln!(out, "iterations:");
+    for (i, it) in r.iterations.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "  {:>2}: {:>6.1} kW  {:>6.0} kg  0-60 {:>5.2} s  50-80 {:>5.2} s",
+            i + 1,
+            it.engine_power_kw,
+            it.test_mass_kg,
+            it.zero_to_sixty_s,
+            it.fifty_to_eighty_s
+        );
+    }
+    Ok(out)
+}

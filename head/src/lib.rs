@@ -1,0 +1,10 @@
+#![warn(missing_docs)]
+//! The cafesim head and operator command line.
+//!
+//! # Layout
+//! - [`commands`]: the `simulate` and `size` commands (vehicle file in, summary out).
+//!
+//! The head proper (study expansion, inheritance graph, scheduler, store, gRPC services) arrives
+//! with issue 4.
+
+pub mod commands;

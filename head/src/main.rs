@@ -1,0 +1,79 @@
+//! `cafesim`: the operator command line (thin: parses arguments and calls the library).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// cafesim: vehicle technology simulations for fuel-economy rulemaking.
+#[derive(Debug, Parser)]
+#[command(name = "cafesim", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Simulate one vehicle on a procedure or on a drive trace of your own.
+    Simulate {
+        /// Vehicle file (TOML).
+        vehicle: PathBuf,
+        /// Procedure: epa2cycle, udds, hwfet or us06.
+        #[arg(long, default_value = "epa2cycle")]
+        procedure: String,
+        /// Simulation step (s).
+        #[arg(long, default_value_t = 0.1)]
+        step: f64,
+        /// Drive this trace (CSV: time_s, speed_mps|speed_mph|speed_kmh, optional grade) instead of
+        /// the procedure's cycles.
+        #[arg(long)]
+        trace: Option<PathBuf>,
+        /// Write the time series of every simulated cycle to this CSV file.
+        #[arg(long)]
+        record: Option<PathBuf>,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Size the engine of a vehicle to its class's performance targets (Table 73, 6 % grade).
+    Size {
+        /// Vehicle file (TOML).
+        vehicle: PathBuf,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate {
+            vehicle,
+            procedure,
+            step,
+            trace,
+            record,
+            json,
+        } => cafesim_head::commands::simulate(&cafesim_head::commands::SimulateArgs {
+            vehicle,
+            procedure,
+            step,
+            trace,
+            record,
+            json,
+        }),
+        Command::Size { vehicle, json } => cafesim_head::commands::size(&vehicle, json),
+    };
+    match result {
+        Ok(text) => {
+            print!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

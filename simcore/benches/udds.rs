@@ -1,0 +1,23 @@
+//! One UDDS at 0.1 s for the midsize example vehicle: the speed target of the simulation core.
+
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use simcore::cycle::{BuiltinCycle, DriveCycle};
+use simcore::sim::{simulate, SimOptions};
+use simcore::vehicle::{build, VehicleSpec};
+
+fn udds(c: &mut Criterion) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let spec = VehicleSpec::from_path(&dir.join("midsize_base.toml")).expect("example vehicle");
+    let veh = build(&spec, &dir).expect("builds");
+    let cyc = DriveCycle::builtin(BuiltinCycle::Udds)
+        .resample(0.1)
+        .expect("resample");
+    c.bench_function("udds_midsize_0p1s", |b| {
+        b.iter(|| simulate(&veh, &cyc, &SimOptions::default()).expect("runs"))
+    });
+}
+
+criterion_group!(benches, udds);
+criterion_main!(benches);

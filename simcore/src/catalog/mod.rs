@@ -1,0 +1,100 @@
+//! The technology catalog: the process report's tables as typed data, embedded in the library
+//! (copies of the report's tables with their provenance in `data/catalog/PROVENANCE.md`).
+//!
+//! Layout: `classes` (vehicle classes: road load, wheel radius, glider masses, accessory load,
+//! performance targets, Tables 40-54, 62-63, 71, 73), `transmissions` (Tables 1-2, 57-59),
+//! `engines` (Tables 64, 66 with the map generator's presets), `fuels` (Table 65, LHV, CO2).
+
+pub mod classes;
+pub mod engines;
+pub mod fuels;
+pub mod transmissions;
+
+use crate::error::{Error, Result};
+
+/// A parsed CSV table: header names and string cells (kept as printed).
+#[derive(Debug, Clone)]
+pub(crate) struct CsvTable {
+    pub name: &'static str,
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl CsvTable {
+    /// Parses an embedded table. The tables are part of the crate and checked by tests, so a failure
+    /// here is a build defect reported as an error rather than a panic.
+    pub fn parse(name: &'static str, text: &str) -> Result<Self> {
+        let mut rdr = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .from_reader(text.as_bytes());
+        let header = rdr
+            .headers()
+            .map_err(|e| Error::Parse {
+                file: name.to_string(),
+                line: 1,
+                reason: e.to_string(),
+            })?
+            .iter()
+            .map(str::to_string)
+            .collect();
+        let mut rows = Vec::new();
+        for (i, rec) in rdr.records().enumerate() {
+            let rec = rec.map_err(|e| Error::Parse {
+                file: name.to_string(),
+                line: i + 2,
+                reason: e.to_string(),
+            })?;
+            rows.push(rec.iter().map(str::to_string).collect());
+        }
+        Ok(Self { name, header, rows })
+    }
+
+    /// Column index by name.
+    pub fn col(&self, column: &str) -> Result<usize> {
+        self.header
+            .iter()
+            .position(|h| h == column)
+            .ok_or_else(|| Error::Parse {
+                file: self.name.to_string(),
+                line: 1,
+                reason: format!("no column `{column}`"),
+            })
+    }
+
+    /// Numeric cell.
+    pub fn num(&self, row: usize, col: usize) -> Result<f64> {
+        let cell = &self.rows[row][col];
+        cell.trim().parse::<f64>().map_err(|_| Error::Parse {
+            file: self.name.to_string(),
+            line: row + 2,
+            reason: format!(
+                "`{}` is not a number in column `{}`",
+                cell, self.header[col]
+            ),
+        })
+    }
+
+    /// Row index whose first two cells are (`a`, `b`).
+    pub fn find2(&self, a: &str, b: &str) -> Result<usize> {
+        self.rows
+            .iter()
+            .position(|r| r.len() > 1 && r[0] == a && r[1] == b)
+            .ok_or_else(|| Error::Parse {
+                file: self.name.to_string(),
+                line: 0,
+                reason: format!("no row for `{a}` / `{b}`"),
+            })
+    }
+
+    /// Row index whose first cell is `a`.
+    pub fn find(&self, a: &str) -> Result<usize> {
+        self.rows
+            .iter()
+            .position(|r| !r.is_empty() && r[0] == a)
+            .ok_or_else(|| Error::Parse {
+                file: self.name.to_string(),
+                line: 0,
+                reason: format!("no row for `{a}`"),
+            })
+    }
+}

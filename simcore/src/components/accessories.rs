@@ -1,0 +1,36 @@
+//! Accessory loads: a constant power draw over the cycle (report "Electrical Accessories Model",
+//! Eq 53-54, and "Accessory Loads (LDV)", Table 71). For a conventional vehicle the electrical and
+//! mechanical base load is carried by the engine, so it appears as a torque `P / ω_engine`.
+
+use crate::error::{Error, Result};
+
+/// Accessory load parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Accessories {
+    /// Constant base load (W), Table 71.
+    pub power_w: f64,
+}
+
+impl Accessories {
+    /// Checks the parameters.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.power_w >= 0.0 && self.power_w < 10_000.0) {
+            return Err(Error::param(
+                "accessories",
+                "power_w",
+                "must be between 0 and 10000 W",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Torque (N·m) the engine supplies for the load at engine speed `w` (rad/s); zero when stopped.
+    #[inline]
+    pub fn engine_torque(&self, w: f64) -> f64 {
+        if w > 1.0 {
+            self.power_w / w
+        } else {
+            0.0
+        }
+    }
+}

@@ -1,0 +1,287 @@
+//! Engine plant: torque from the command, fuel from the hot map, turbo lag and cylinder deactivation
+//! (report "Engine Model", Eq 1-8, "Turbocharged Engines", "Cylinder Deactivation", "Fuel Cutoff").
+//!
+//! The plant is built once from an [`EngineMap`]; every table the time-step loop reads is prepared
+//! here. Decisions (fuel cut-off, deactivation, idle speed) are the controller's
+//! (`control::engine_ctrl`); the plant only executes them.
+
+use crate::components::engine_map::EngineMap;
+use crate::error::{Error, Result};
+use crate::interp::{Table1, Table2};
+use crate::units::rpm_to_radps;
+
+/// Turbo-lag parameters: the torque above the naturally aspirated line builds up as a first-order
+/// delay whose time constant falls with engine speed (more exhaust flow), report Figure 11.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TurboLag {
+    /// Time constant at 1000 rpm (s).
+    pub tau_low_s: f64,
+    /// Time constant at and above 4000 rpm (s).
+    pub tau_high_s: f64,
+}
+
+impl Default for TurboLag {
+    /// 1.2 s at 1000 rpm falling to 0.25 s at 4000 rpm: the range of published step responses of
+    /// small turbocharged gasoline engines (time to 90 % boost of 2-3 s at low speed).
+    fn default() -> Self {
+        Self {
+            tau_low_s: 1.2,
+            tau_high_s: 0.25,
+        }
+    }
+}
+
+impl TurboLag {
+    /// Time constant (s) at engine speed `w` (rad/s), linear in speed between 1000 and 4000 rpm.
+    #[inline]
+    pub fn tau_at(&self, w: f64) -> f64 {
+        let lo = rpm_to_radps(1000.0);
+        let hi = rpm_to_radps(4000.0);
+        let f = ((w - lo) / (hi - lo)).clamp(0.0, 1.0);
+        self.tau_low_s + f * (self.tau_high_s - self.tau_low_s)
+    }
+}
+
+/// The engine plant, with its tables.
+#[derive(Debug, Clone)]
+pub struct Engine {
+    /// The map it was built from (kept for reporting and sizing).
+    pub map: EngineMap,
+    wot: Table1,
+    na: Table1,
+    ctt: Table1,
+    fuel: Table2,
+    deac_fuel: Option<Table2>,
+    deac_max: Option<Table1>,
+    /// Lowest torque of the fuel map (N·m): below it fuel is interpolated to zero at CTT (Eq 6).
+    min_map_torque_nm: f64,
+    /// Idle speed (rad/s).
+    pub idle_speed_radps: f64,
+    /// Maximum speed (rad/s).
+    pub max_speed_radps: f64,
+    /// Starting speed (rad/s): below it no fuel, no torque (Eq 2, 7). Half the idle speed.
+    pub starting_speed_radps: f64,
+    /// Rotating inertia (kg·m²).
+    pub inertia_kgm2: f64,
+    /// Turbo lag, for turbocharged engines.
+    pub turbo: Option<TurboLag>,
+    /// Lower heating value (J/kg).
+    pub lhv_j_per_kg: f64,
+    /// Fuel density (kg/m³).
+    pub density_kg_per_m3: f64,
+    /// Peak power (W).
+    pub peak_power_w: f64,
+    /// Peak torque (N·m).
+    pub peak_torque_nm: f64,
+    /// Speed of peak power (rad/s).
+    pub peak_power_speed_radps: f64,
+}
+
+/// Per-step engine state carried between steps.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EngineState {
+    /// Boost torque built up above the NA line (N·m), turbo engines only.
+    pub boost_torque_nm: f64,
+}
+
+impl Engine {
+    /// Builds the plant from a map.
+    pub fn new(map: EngineMap) -> Result<Self> {
+        let w = map.speed_radps.clone();
+        let wot = Table1::new("engine wot torque", w.clone(), map.wot_torque_nm.clone())?;
+        let na = Table1::new("engine na torque", w.clone(), map.na_torque_nm.clone())?;
+        let ctt = Table1::new(
+            "engine closed-throttle torque",
+            w.clone(),
+            map.ctt_torque_nm.clone(),
+        )?;
+        let fuel = map.fuel_table()?;
+        let (deac_fuel, deac_max) = match &map.deac {
+            Some(d) => (
+                Some(Table2::new(
+                    "engine deactivation fuel",
+                    w.clone(),
+                    map.torque_nm.clone(),
+                    d.fuel_kgps.clone(),
+                )?),
+                Some(Table1::new(
+                    "engine deactivation max torque",
+                    w,
+                    d.max_torque_nm.clone(),
+                )?),
+            ),
+            None => (None, None),
+        };
+        if !(map.idle_speed_radps > 0.0 && map.max_speed_radps > map.idle_speed_radps) {
+            return Err(Error::param(
+                "engine",
+                "idle_speed",
+                "idle speed must be below max speed",
+            ));
+        }
+        let (lhv, rho) = (map.fuel.lhv_j_per_kg(), map.fuel.density_kg_per_m3());
+        Ok(Self {
+            min_map_torque_nm: map.torque_nm[0],
+            idle_speed_radps: map.idle_speed_radps,
+            max_speed_radps: map.max_speed_radps,
+            starting_speed_radps: 0.5 * map.idle_speed_radps,
+            inertia_kgm2: map.inertia_kgm2,
+            turbo: map.turbo.then(TurboLag::default),
+            lhv_j_per_kg: lhv,
+            density_kg_per_m3: rho,
+            peak_power_w: map.peak_power_w(),
+            peak_torque_nm: map.peak_torque_nm(),
+            peak_power_speed_radps: peak_power_speed(&wot, map.max_speed_radps),
+            wot,
+            na,
+            ctt,
+            fuel,
+            deac_fuel,
+            deac_max,
+            map,
+        })
+    }
+
+    /// Steady-state full-load torque (N·m) at speed `w`.
+    #[inline]
+    pub fn wot_torque(&self, w: f64) -> f64 {
+        if w > self.max_speed_radps {
+            return 0.0;
+        }
+        self.wot.at(w)
+    }
+
+    /// Naturally aspirated torque line (N·m); equals WOT for NA engines.
+    #[inline]
+    pub fn na_torque(&self, w: f64) -> f64 {
+        self.na.at(w).min(self.wot_torque(w))
+    }
+
+    /// Closed-throttle (motoring) torque (N·m, ≤ 0).
+    #[inline]
+    pub fn ctt_torque(&self, w: f64) -> f64 {
+        self.ctt.at(w)
+    }
+
+    /// Torque available now (N·m): full load for NA engines; for turbo engines the NA line plus the
+    /// boost torque built so far.
+    #[inline]
+    pub fn available_torque(&self, w: f64, st: &EngineState) -> f64 {
+        match self.turbo {
+            None => self.wot_torque(w),
+            Some(_) => (self.na_torque(w) + st.boost_torque_nm).min(self.wot_torque(w)),
+        }
+    }
+
+    /// Eq 1: torque from the command fraction `cmd` ∈ [0, 1] blended between CTT and the available
+    /// maximum. Below the starting speed the engine makes no torque (Eq 1a, 2).
+    #[inline]
+    pub fn torque_from_command(&self, w: f64, cmd: f64, st: &EngineState) -> f64 {
+        if w < self.starting_speed_radps {
+            return 0.0;
+        }
+        let c = cmd.clamp(0.0, 1.0);
+        (1.0 - c) * self.ctt_torque(w) + c * self.available_torque(w, st)
+    }
+
+    /// Command fraction that gives torque `t` at speed `w` with the torque available now.
+    #[inline]
+    pub fn command_for_torque(&self, w: f64, t: f64, st: &EngineState) -> f64 {
+        let lo = self.ctt_torque(w);
+        let hi = self.available_torque(w, st);
+        if hi - lo <= 1e-9 {
+            return 0.0;
+        }
+        ((t - lo) / (hi - lo)).clamp(0.0, 1.0)
+    }
+
+    /// Advances the turbo state over `dt` for a torque request `t_req` at speed `w`: the boost torque
+    /// follows the request above the NA line with the speed-dependent first-order lag, and falls at
+    /// once when less is asked (the throttle/wastegate open instantly).
+    #[inline]
+    pub fn update_turbo(&self, w: f64, t_req: f64, dt: f64, st: &mut EngineState) {
+        if let Some(lag) = self.turbo {
+            let target =
+                (t_req - self.na_torque(w)).clamp(0.0, self.wot_torque(w) - self.na_torque(w));
+            if target > st.boost_torque_nm {
+                let a = dt / (lag.tau_at(w) + dt);
+                st.boost_torque_nm += a * (target - st.boost_torque_nm);
+            } else {
+                st.boost_torque_nm = target;
+            }
+        }
+    }
+
+    /// True when the engine has a deactivation map and the active cylinders can make torque `t`.
+    #[inline]
+    pub fn deac_can_make(&self, w: f64, t: f64) -> bool {
+        match &self.deac_max {
+            Some(m) => t <= m.at(w),
+            None => false,
+        }
+    }
+
+    /// True when the engine has cylinder deactivation hardware.
+    pub fn has_deac(&self) -> bool {
+        self.deac_fuel.is_some()
+    }
+
+    /// Hot fuel rate (kg/s) at speed `w` and brake torque `t`, all cylinders or deactivated (Eq 5-7).
+    /// Below the map's lowest torque, fuel falls linearly to zero at the closed-throttle torque (Eq 6);
+    /// below the starting speed there is no fuel (Eq 7).
+    #[inline]
+    pub fn fuel_rate(&self, w: f64, t: f64, deac: bool) -> f64 {
+        if w < self.starting_speed_radps {
+            return 0.0;
+        }
+        let table = match (&self.deac_fuel, deac) {
+            (Some(d), true) => d,
+            _ => &self.fuel,
+        };
+        if t >= self.min_map_torque_nm {
+            return table.at(w, t);
+        }
+        let ctt = self.ctt_torque(w);
+        let at_min = table.at(w, self.min_map_torque_nm);
+        if t <= ctt || self.min_map_torque_nm - ctt <= 1e-9 {
+            return 0.0;
+        }
+        at_min * (t - ctt) / (self.min_map_torque_nm - ctt)
+    }
+
+    /// Fuel power (W) for a fuel rate (kg/s).
+    #[inline]
+    pub fn fuel_power(&self, fuel_kgps: f64) -> f64 {
+        fuel_kgps * self.lhv_j_per_kg
+    }
+
+    /// Brake mean effective pressure (Pa) of a torque: `BMEP = 4π·T / V_d`.
+    #[inline]
+    pub fn bmep_pa(&self, t: f64) -> f64 {
+        4.0 * std::f64::consts::PI * t / self.map.displacement_m3
+    }
+
+    /// Maximum BMEP over the full-load curve (Pa).
+    pub fn max_bmep_pa(&self) -> f64 {
+        self.bmep_pa(self.peak_torque_nm)
+    }
+
+    /// Engine speed (rad/s) of best efficiency at full load area, for the shift initializer.
+    pub fn best_efficiency_speed(&self) -> f64 {
+        self.map.best_efficiency_speed_radps()
+    }
+}
+
+/// Speed of peak power on a full-load curve, searched on a 1 rad/s grid up to the maximum speed.
+fn peak_power_speed(wot: &Table1, max_speed: f64) -> f64 {
+    let mut best = (0.0, max_speed);
+    let mut w = wot.axis().first().max(1.0);
+    while w <= max_speed {
+        let p = wot.at(w) * w;
+        if p > best.0 {
+            best = (p, w);
+        }
+        w += 1.0;
+    }
+    best.1
+}

@@ -1,0 +1,198 @@
+//! Torque converter plant: the hydrodynamic coupling between engine and automatic gearbox.
+//!
+//! The report models the converter (section "Torque Converter", Eq 33-39) as two rigid bodies when
+//! unlocked and one when locked. Unlocked, the impeller (engine side) absorbs
+//! `T_impeller = K_in(SR) · ω_impeller²` with `K_in = 1 / capacity_factor²` (Eq 33, 35) and the
+//! turbine delivers `T_turbine = T_ratio(SR) · T_impeller` (Eq 34), `SR = ω_turbine / ω_impeller`.
+//! Locked, it passes torque and speed through unchanged.
+//!
+//! The report gives the characteristic curves (Figures 153-154) only as plots, so the shapes below
+//! are representative of a modern automotive converter: stall torque ratio 2.0 (LDV) / 2.2 (HDPUV)
+//! falling linearly to 1.0 at the coupling point (SR 0.85 / 0.87), and a capacity factor that is flat
+//! at low speed ratio and rises steeply towards SR = 1, where the converter transmits no torque.
+//! Capacity is matched to the engine, as converter suppliers do: the stall speed at the engine's peak
+//! torque is 2400 rpm (LDV) or 2000 rpm (HDPUV). In overrun (`SR > 1`, engine braking) the roles of
+//! impeller and turbine swap with torque ratio 1.
+
+use crate::error::Result;
+use crate::interp::Table1;
+use crate::units::rpm_to_radps;
+
+/// Which family of characteristic curves (report Figure 153 for light duty, Figure 154 for HDPUV).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConverterFamily {
+    /// Light-duty vehicles.
+    LightDuty,
+    /// Heavy-duty pickups and vans.
+    HeavyDuty,
+}
+
+/// Speed-ratio axis of the characteristic curves.
+const SR_AXIS: [f64; 12] = [
+    0.0, 0.2, 0.4, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 0.98, 0.995, 1.0,
+];
+/// Capacity factor relative to its stall value, on `SR_AXIS`. At SR = 1 the value is large
+/// (the converter transmits almost nothing), which keeps the curve finite.
+const CF_REL: [f64; 12] = [
+    1.0, 1.005, 1.02, 1.06, 1.11, 1.22, 1.33, 1.55, 2.1, 3.3, 6.5, 40.0,
+];
+
+/// Torque converter parameters and its characteristic curves, built once per vehicle.
+#[derive(Debug, Clone)]
+pub struct TorqueConverter {
+    /// Torque ratio `T_turbine / T_impeller` over speed ratio.
+    torque_ratio: Table1,
+    /// Capacity factor `ω_impeller / sqrt(T_impeller)` ((rad/s)/sqrt(N·m)) over speed ratio.
+    capacity: Table1,
+    /// Impeller inertia (kg·m²), added to the engine side.
+    pub impeller_inertia_kgm2: f64,
+    /// Turbine inertia (kg·m²), added to the gearbox input.
+    pub turbine_inertia_kgm2: f64,
+}
+
+impl TorqueConverter {
+    /// Builds the converter of a family, matched to an engine of peak torque `engine_peak_torque_nm`.
+    pub fn new(family: ConverterFamily, engine_peak_torque_nm: f64) -> Result<Self> {
+        let (stall_tr, coupling_sr, stall_rpm) = match family {
+            ConverterFamily::LightDuty => (2.0, 0.85, 2400.0),
+            ConverterFamily::HeavyDuty => (2.2, 0.87, 2000.0),
+        };
+        let cf0 = rpm_to_radps(stall_rpm) / engine_peak_torque_nm.max(1.0).sqrt();
+        let tr: Vec<f64> = SR_AXIS
+            .iter()
+            .map(|&sr| {
+                if sr >= coupling_sr {
+                    1.0
+                } else {
+                    stall_tr - (stall_tr - 1.0) * sr / coupling_sr
+                }
+            })
+            .collect();
+        let cf: Vec<f64> = CF_REL.iter().map(|r| r * cf0).collect();
+        Ok(Self {
+            torque_ratio: Table1::new("torque converter torque ratio", SR_AXIS.to_vec(), tr)?,
+            capacity: Table1::new("torque converter capacity factor", SR_AXIS.to_vec(), cf)?,
+            impeller_inertia_kgm2: 0.05,
+            turbine_inertia_kgm2: 0.03,
+        })
+    }
+
+    /// Torque ratio at a speed ratio (clamped to [0, 1]).
+    #[inline]
+    pub fn torque_ratio(&self, sr: f64) -> f64 {
+        self.torque_ratio.at(sr)
+    }
+
+    /// Capacity factor ((rad/s)/sqrt(N·m)) at a speed ratio.
+    #[inline]
+    pub fn capacity_factor(&self, sr: f64) -> f64 {
+        self.capacity.at(sr)
+    }
+
+    /// Impeller and turbine torque (N·m) of the unlocked converter at impeller speed `w_imp` and
+    /// turbine speed `w_tur` (rad/s), Eq 33-35. Positive impeller torque loads the engine; in overrun
+    /// the returned impeller torque is negative (the wheels drive the engine).
+    #[inline]
+    pub fn coupling_torques(&self, w_imp: f64, w_tur: f64) -> (f64, f64) {
+        if w_imp >= w_tur {
+            if w_imp <= 1e-6 {
+                return (0.0, 0.0);
+            }
+            let sr = (w_tur / w_imp).max(0.0);
+            let cf = self.capacity_factor(sr);
+            let t_imp = (w_imp / cf) * (w_imp / cf);
+            (t_imp, self.torque_ratio(sr) * t_imp)
+        } else {
+            // Overrun: the turbine is the driving member; torque ratio 1.
+            let sr = (w_imp / w_tur).max(0.0);
+            let cf = self.capacity_factor(sr);
+            let t = (w_tur / cf) * (w_tur / cf);
+            (-t, -t)
+        }
+    }
+
+    /// Derivative of the impeller torque with respect to impeller speed at fixed turbine speed,
+    /// by a central difference (used by the implicit impeller-speed update).
+    #[inline]
+    pub fn d_impeller_torque_d_speed(&self, w_imp: f64, w_tur: f64) -> f64 {
+        let h = 0.05;
+        let (a, _) = self.coupling_torques(w_imp + h, w_tur);
+        let (b, _) = self.coupling_torques((w_imp - h).max(0.0), w_tur);
+        (a - b) / (w_imp + h - (w_imp - h).max(0.0))
+    }
+
+    /// Solves the impeller (engine) speed at the end of a step, implicitly:
+    /// `J·(ω − ω₀)/dt = T_net − T_impeller(ω, ω_turbine)` (Eq 33 integrated backward-Euler, which
+    /// stays stable at the 0.1 s step where the explicit form would oscillate). `t_net` is the engine
+    /// torque less accessories; `j` the engine-side inertia. Returns the new impeller speed, ≥ 0.
+    pub fn solve_impeller_speed(&self, w0: f64, w_tur: f64, t_net: f64, j: f64, dt: f64) -> f64 {
+        let f = |w: f64| j * (w - w0) / dt - t_net + self.coupling_torques(w, w_tur).0;
+        // f is increasing in w: bracket the root and refine by Newton steps kept inside the bracket.
+        let mut lo = 0.0_f64;
+        let mut hi = (w0 + dt * t_net.abs() / j).max(w_tur).max(w0) + 50.0;
+        if f(lo) >= 0.0 {
+            return 0.0;
+        }
+        while f(hi) < 0.0 {
+            hi *= 2.0;
+        }
+        let mut w = w0.clamp(lo, hi);
+        for _ in 0..30 {
+            let fw = f(w);
+            if fw.abs() < 1e-9 {
+                break;
+            }
+            if fw > 0.0 {
+                hi = w;
+            } else {
+                lo = w;
+            }
+            let d = j / dt + self.d_impeller_torque_d_speed(w, w_tur);
+            let mut next = w - fw / d;
+            if !(next > lo && next < hi) {
+                next = 0.5 * (lo + hi);
+            }
+            if (next - w).abs() < 1e-9 {
+                w = next;
+                break;
+            }
+            w = next;
+        }
+        w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ConverterFamily, TorqueConverter};
+    use crate::units::rpm_to_radps;
+
+    #[test]
+    fn stall_speed_matches_engine_peak_torque() {
+        // At stall (turbine held) the impeller absorbs the engine's peak torque at 2400 rpm.
+        let tc = TorqueConverter::new(ConverterFamily::LightDuty, 200.0).unwrap();
+        let w = rpm_to_radps(2400.0);
+        let (t_imp, t_tur) = tc.coupling_torques(w, 0.0);
+        assert!((t_imp - 200.0).abs() < 1e-9);
+        assert!((t_tur - 400.0).abs() < 1e-9, "stall torque ratio 2.0");
+    }
+
+    #[test]
+    fn coupling_point_and_lockup_limit() {
+        let tc = TorqueConverter::new(ConverterFamily::LightDuty, 200.0).unwrap();
+        assert_eq!(tc.torque_ratio(0.9), 1.0);
+        let (t_imp, _) = tc.coupling_torques(300.0, 300.0 * 0.9999);
+        assert!(t_imp < 0.5, "almost no torque at SR = 1, got {t_imp}");
+    }
+
+    #[test]
+    fn implicit_speed_balances_torques() {
+        let tc = TorqueConverter::new(ConverterFamily::LightDuty, 180.0).unwrap();
+        let (j, dt) = (0.2, 0.1);
+        let w = tc.solve_impeller_speed(100.0, 20.0, 120.0, j, dt);
+        let (t_imp, _) = tc.coupling_torques(w, 20.0);
+        let residual = j * (w - 100.0) / dt - 120.0 + t_imp;
+        assert!(residual.abs() < 1e-6, "residual {residual}");
+    }
+}

@@ -1,0 +1,229 @@
+//! Shift initializer: builds each vehicle's up- and downshift maps from its own components
+//! (report "Shifting Initializer", Eq 29-31, Figures 46-49, lugging limits of Tables 1-2).
+//!
+//! For each pair of adjacent gears the map holds four vehicle speeds: the economical up- and
+//! downshift speeds (light pedal) and the performance up- and downshift speeds (heavy pedal). Between
+//! the pedal break points `a_eco` and `a_perf` the shift speed is blended linearly (Figure 49).
+//!
+//! Economical engine shift speeds come from the four extreme points of the report:
+//! `ω(2→1) = ω_idle + ω_margin`, `ω(1→2) = ω_idle·(k1/k2)·(1+ε)`, `ω(N−1→N)` = the engine's
+//! best-efficiency speed, `ω(N→N−1) = ω(N−1→N) − ω_Δ`; the others are interpolated linearly (Eq 29,
+//! and likewise for downshifts), lifted where needed so that every upshift lands above the lugging
+//! speed and the anti-hunting condition Eq 30 holds, and converted to vehicle speed with Eq 31.
+//! Performance upshift speeds are where the full-load wheel force in gear k falls under gear k+1
+//! (Figure 48), or the engine's maximum speed if it never does.
+
+use crate::components::engine::Engine;
+use crate::error::{Error, Result};
+use crate::units::rpm_to_radps;
+
+/// Tunable constants of the initializer, defaulting to the report's values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShiftMapParams {
+    /// ω_margin of the 2→1 downshift (rad/s); report ≈ 50-100 rpm.
+    pub omega_margin_radps: f64,
+    /// ε_ud overlap margin; report ≈ 0.05-0.1.
+    pub epsilon_ud: f64,
+    /// ω_Δ between the top-gear up- and downshift (rad/s); report ≈ 1000 rpm.
+    pub omega_delta_radps: f64,
+    /// Pedal below which the economical speeds apply (Figure 49, a_eco).
+    pub pedal_eco: f64,
+    /// Pedal above which the performance speeds apply (Figure 49, a_perf).
+    pub pedal_perf: f64,
+    /// α_pf,ec: performance hysteresis (up − down) relative to the economical one.
+    pub alpha_perf_eco: f64,
+    /// Fraction of the maximum engine speed used when full-load curves never cross.
+    pub max_speed_fraction: f64,
+}
+
+impl Default for ShiftMapParams {
+    /// ω_margin 75 rpm and ε_ud 0.075 (mid-range of the report), ω_Δ 1000 rpm, a_eco 0.3,
+    /// a_perf 0.9, α 1.0, 96 % of maximum speed.
+    fn default() -> Self {
+        Self {
+            omega_margin_radps: rpm_to_radps(75.0),
+            epsilon_ud: 0.075,
+            omega_delta_radps: rpm_to_radps(1000.0),
+            pedal_eco: 0.3,
+            pedal_perf: 0.9,
+            alpha_perf_eco: 1.0,
+            max_speed_fraction: 0.96,
+        }
+    }
+}
+
+/// Shift speeds of one pair of adjacent gears (vehicle speed, m/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GearPairSpeeds {
+    /// Economical upshift speed `V_eco(i→i+1)`.
+    pub up_eco_mps: f64,
+    /// Performance upshift speed `V_perf(i→i+1)`.
+    pub up_perf_mps: f64,
+    /// Economical downshift speed `V_eco(i+1→i)`.
+    pub down_eco_mps: f64,
+    /// Performance downshift speed `V_perf(i+1→i)`.
+    pub down_perf_mps: f64,
+}
+
+/// The up- and downshift maps of a vehicle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShiftMap {
+    /// One entry per gear pair: `pairs[i-1]` is the pair (i, i+1).
+    pub pairs: Vec<GearPairSpeeds>,
+    /// Pedal break points.
+    pub pedal_eco: f64,
+    /// Pedal break point of the performance curves.
+    pub pedal_perf: f64,
+    /// Engine shift speeds (rad/s) before conversion, for reporting: (up, down) per pair.
+    pub engine_speeds_radps: Vec<(f64, f64)>,
+}
+
+/// What the initializer needs to know about the driveline.
+#[derive(Debug, Clone, Copy)]
+pub struct Driveline<'a> {
+    /// Gear ratios, first gear first.
+    pub ratios: &'a [f64],
+    /// Final drive ratio.
+    pub final_drive: f64,
+    /// Wheel radius (m).
+    pub wheel_radius_m: f64,
+    /// Lugging speed (rad/s) for this number of gears and aspiration (Tables 1-2).
+    pub lugging_radps: f64,
+}
+
+impl ShiftMap {
+    /// Builds the maps for an engine and a driveline.
+    pub fn build(engine: &Engine, dl: Driveline<'_>, p: &ShiftMapParams) -> Result<Self> {
+        let n = dl.ratios.len();
+        if n < 2 {
+            return Ok(Self {
+                pairs: Vec::new(),
+                pedal_eco: p.pedal_eco,
+                pedal_perf: p.pedal_perf,
+                engine_speeds_radps: Vec::new(),
+            });
+        }
+        let k = dl.ratios;
+        let idle = engine.idle_speed_radps;
+        let w_max = engine.max_speed_radps * p.max_speed_fraction;
+        let eps = p.epsilon_ud;
+        // The four extreme economical points.
+        let dn_lowest = idle + p.omega_margin_radps; // ω(2→1), engine speed in gear 2
+        let up_lowest = idle * k[0] / k[1] * (1.0 + eps); // ω(1→2), engine speed in gear 1
+        let up_highest = engine.best_efficiency_speed().clamp(up_lowest, w_max); // ω(N−1→N)
+        let dn_highest = (up_highest - p.omega_delta_radps).max(dn_lowest); // ω(N→N−1)
+        let mut up = vec![0.0; n - 1];
+        let mut dn = vec![0.0; n - 1];
+        for i in 0..n - 1 {
+            // Eq 29 (and its downshift twin): linear in the pair index.
+            let f = if n > 2 {
+                i as f64 / (n - 2) as f64
+            } else {
+                0.0
+            };
+            up[i] = up_lowest + f * (up_highest - up_lowest);
+            dn[i] = dn_lowest + f * (dn_highest - dn_lowest);
+        }
+        for i in 0..n - 1 {
+            let step = k[i] / k[i + 1];
+            // Lugging (Tables 1-2): above second gear, the engine must not land under the lugging
+            // speed after an upshift, nor stay under it before a downshift.
+            if i + 2 >= 3 {
+                up[i] = up[i].max(dl.lugging_radps * step * (1.0 + eps));
+                dn[i] = dn[i].max(dl.lugging_radps);
+            }
+            // Eq 30: the upshift must lie above the downshift of the same pair by the ratio step,
+            // so that a downshift does not immediately call for the upshift again.
+            let min_up = dn[i] * step * (1.0 + eps);
+            if up[i] < min_up {
+                up[i] = min_up;
+            }
+            up[i] = up[i].min(w_max);
+        }
+        let to_v = |w: f64, ratio: f64| w / (ratio * dl.final_drive) * dl.wheel_radius_m; // Eq 31
+        let mut pairs = Vec::with_capacity(n - 1);
+        for i in 0..n - 1 {
+            let up_eco = to_v(up[i], k[i]);
+            let down_eco = to_v(dn[i], k[i + 1]);
+            let up_perf = performance_upshift_speed(engine, dl, i, w_max).max(up_eco);
+            let down_perf =
+                (up_perf - p.alpha_perf_eco * (up_eco - down_eco)).clamp(down_eco, up_perf * 0.95);
+            if !(down_eco < up_eco) {
+                return Err(Error::param(
+                    "shift map",
+                    "ratios",
+                    format!(
+                        "gears {} and {} overlap: downshift speed above upshift speed",
+                        i + 1,
+                        i + 2
+                    ),
+                ));
+            }
+            pairs.push(GearPairSpeeds {
+                up_eco_mps: up_eco,
+                up_perf_mps: up_perf,
+                down_eco_mps: down_eco,
+                down_perf_mps: down_perf,
+            });
+        }
+        Ok(Self {
+            pairs,
+            pedal_eco: p.pedal_eco,
+            pedal_perf: p.pedal_perf,
+            engine_speeds_radps: up.into_iter().zip(dn).collect(),
+        })
+    }
+
+    #[inline]
+    fn blend(&self, pedal: f64, eco: f64, perf: f64) -> f64 {
+        if pedal <= self.pedal_eco {
+            eco
+        } else if pedal >= self.pedal_perf {
+            perf
+        } else {
+            let f = (pedal - self.pedal_eco) / (self.pedal_perf - self.pedal_eco);
+            eco + f * (perf - eco)
+        }
+    }
+
+    /// Upshift speed (m/s) from gear `g` to `g+1` at pedal position `pedal`.
+    #[inline]
+    pub fn up_speed(&self, g: usize, pedal: f64) -> f64 {
+        let p = &self.pairs[g - 1];
+        self.blend(pedal, p.up_eco_mps, p.up_perf_mps)
+    }
+
+    /// Downshift speed (m/s) from gear `g+1` to `g` at pedal position `pedal`.
+    #[inline]
+    pub fn down_speed(&self, g: usize, pedal: f64) -> f64 {
+        let p = &self.pairs[g - 1];
+        self.blend(pedal, p.down_eco_mps, p.down_perf_mps)
+    }
+
+    /// Number of gears the map covers.
+    pub fn n_gears(&self) -> usize {
+        self.pairs.len() + 1
+    }
+}
+
+/// Figure 48: the vehicle speed at which full-load wheel force in gear `i` (0-based) falls under
+/// gear `i+1`, searched up to the speed of `w_max` in gear `i`.
+fn performance_upshift_speed(engine: &Engine, dl: Driveline<'_>, i: usize, w_max: f64) -> f64 {
+    let (k1, k2) = (dl.ratios[i], dl.ratios[i + 1]);
+    let v_end = w_max / (k1 * dl.final_drive) * dl.wheel_radius_m;
+    let force = |k: f64, v: f64| {
+        let w = k * dl.final_drive * v / dl.wheel_radius_m;
+        if w > engine.max_speed_radps {
+            return 0.0;
+        }
+        engine.wot_torque(w.max(engine.idle_speed_radps)) * k
+    };
+    let steps = 400;
+    for s in 1..=steps {
+        let v = v_end * s as f64 / steps as f64;
+        if force(k1, v) < force(k2, v) {
+            return v;
+        }
+    }
+    v_end
+}

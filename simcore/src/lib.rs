@@ -1,0 +1,38 @@
+#![warn(missing_docs)]
+//! simcore: the vehicle simulation library every cafesim worker runs.
+//!
+//! It reproduces, in the open, the forward-looking vehicle models, controls, test procedures and
+//! sizing algorithms of Argonne's process for the CAFE and HDPUV rulemakings (the "process report").
+//! Equation and table numbers in doc comments refer to that report.
+//!
+//! # Layout
+//! - [`units`], [`interp`], [`error`]: SI conversions at the edges, tables built once per vehicle,
+//!   the crate's error type.
+//! - [`cycle`]: drive cycles (built-in EPA cycles and user files), resampled to the fixed step.
+//! - [`components`]: plant models (engine and map generator, torque converter, gearboxes and their
+//!   loss rules, final drive, wheel, chassis, accessories).
+//! - [`control`]: driver, shift maps and shift controller, lock-up, engine low-level control.
+//! - [`powertrain`]: the powertrain enum (`Conventional` so far) and its step.
+//! - [`vehicle`]: the TOML vehicle description, its validation and the build into a runnable vehicle.
+//! - [`sim`]: the time-step loop, cycle summaries and optional traces.
+//! - [`procedures`]: EPA two-cycle with cold-start correction, single cycles, performance tests.
+//! - [`sizing`]: performance targets and the conventional sizing loop.
+//! - [`catalog`]: the report's technology tables as typed data.
+
+pub mod catalog;
+pub mod components;
+pub mod control;
+pub mod cycle;
+pub mod error;
+pub mod interp;
+pub mod powertrain;
+pub mod procedures;
+pub mod sim;
+pub mod sizing;
+pub mod units;
+pub mod vehicle;
+
+pub use error::{Error, Result};
+
+/// Version of the simulator, recorded with every result.
+pub const SIMULATOR_VERSION: &str = env!("CARGO_PKG_VERSION");

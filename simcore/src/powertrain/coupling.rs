@@ -1,0 +1,192 @@
+//! The three ways a conventional driveline can be coupled within one step, as plant physics:
+//! rigid (converter locked or clutch engaged, Eq 9-17, 55-67, 71-74), through the unlocked torque
+//! converter (Eq 33-35, engine and vehicle as two bodies), and through a slipping launch clutch.
+//!
+//! Each solver integrates the vehicle speed over the step with the forces at the start of the step
+//! and books every energy flow with mid-step speeds, so the energy balance of a cycle closes:
+//! engine work = accessories + Δ(rotating KE) + converter, clutch, gearbox and final-drive losses
+//! + Δ(vehicle KE) + brakes + drag + rolling + grade.
+
+use crate::components::final_drive::FinalDrive;
+use crate::components::gearbox::Gearbox;
+use crate::components::torque_converter::TorqueConverter;
+use crate::powertrain::StepOut;
+
+/// Quantities of the step shared by the three solvers.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Ctx {
+    /// Vehicle speed at the start (m/s).
+    pub v: f64,
+    /// Step (s).
+    pub dt: f64,
+    /// Wheel radius (m).
+    pub r: f64,
+    /// Static mass plus wheel-side rotating inertia (wheels, final drive, gearbox output) over r² (kg).
+    pub m_w: f64,
+    /// Drag (or coastdown) force (N).
+    pub f_drag: f64,
+    /// Rolling force (N).
+    pub f_roll: f64,
+    /// Grade force (N).
+    pub f_grade: f64,
+    /// Friction-brake force requested (N).
+    pub f_brake: f64,
+    /// Gear (1-based).
+    pub gear: usize,
+    /// Gearbox ratio.
+    pub k_g: f64,
+    /// Accessory torque on the engine (N·m).
+    pub t_acc: f64,
+}
+
+impl Ctx {
+    #[inline]
+    fn f_res(&self) -> f64 {
+        self.f_drag + self.f_roll + self.f_grade
+    }
+}
+
+/// Books the vehicle side of a step given the axle torque and the new speed; handles the stop
+/// (the brakes hold the vehicle at zero and take the remainder).
+#[inline]
+fn book_vehicle(c: &Ctx, m_eff: f64, t_axle: f64, v_next: f64, out: &mut StepOut) {
+    let v_mid = 0.5 * (c.v + v_next);
+    out.v_next = v_next;
+    out.vehicle_ke_j = 0.5 * m_eff * (v_next * v_next - c.v * c.v);
+    out.drag_j = c.f_drag * v_mid * c.dt;
+    out.rolling_j = c.f_roll * v_mid * c.dt;
+    out.grade_j = c.f_grade * v_mid * c.dt;
+    // Brake work is what the axle delivered beyond kinetic energy and road load: equal to
+    // f_brake·v_mid·dt in a free step, and the holding remainder in a step that ends at rest.
+    out.brake_j =
+        t_axle / c.r * v_mid * c.dt - out.vehicle_ke_j - out.drag_j - out.rolling_j - out.grade_j;
+}
+
+/// Losses downstream of the gearbox input for input torque `t_in` at input speed `w_in`; returns
+/// (gearbox loss torque, final-drive loss torque, axle torque).
+#[inline]
+fn driveline(gb: &Gearbox, fd: &FinalDrive, c: &Ctx, w_in: f64, t_in: f64) -> (f64, f64, f64) {
+    let l_gb = gb.loss_torque(c.gear, c.k_g, w_in, t_in);
+    let t_fd_in = (t_in - l_gb) * c.k_g;
+    let l_fd = fd.loss_torque(fd.ratio * c.v / c.r, t_fd_in);
+    (l_gb, l_fd, (t_fd_in - l_fd) * fd.ratio)
+}
+
+#[inline]
+fn next_speed(c: &Ctx, m_eff: f64, t_axle: f64) -> f64 {
+    let v_next = c.v + c.dt * (t_axle / c.r - c.f_brake - c.f_res()) / m_eff;
+    if v_next > 0.0 {
+        v_next
+    } else {
+        0.0
+    }
+}
+
+/// Rigid coupling: engine speed follows the wheels through the ratio, low-pass filtered with weight
+/// `alpha` during a shift (Eq 10; `alpha` = 1 outside shifts). `j_es` is the inertia turning at engine
+/// speed (engine, converter, gearbox input). Returns the engine speed at the end of the step.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn rigid(
+    gb: &Gearbox,
+    fd: &FinalDrive,
+    c: &Ctx,
+    w_e: f64,
+    t_e: f64,
+    j_es: f64,
+    alpha: f64,
+    out: &mut StepOut,
+) -> f64 {
+    let k_tot = c.k_g * fd.ratio;
+    let t_in_q = t_e - c.t_acc;
+    let w_kin = k_tot * c.v / c.r;
+    let (l_gb, l_fd, t0) = driveline(gb, fd, c, w_kin, t_in_q);
+    // Axle torque is t0 − k_tot·J·(w_next − w_e)/dt with w_next = α·k_tot·v_next/r + (1−α)·w_e:
+    // linear in v_next, solved in closed form.
+    let a = c.m_w / c.dt + j_es * alpha * k_tot * k_tot / (c.r * c.r * c.dt);
+    let b = c.m_w * c.v / c.dt + t0 / c.r + j_es * alpha * k_tot * w_e / (c.r * c.dt)
+        - c.f_brake
+        - c.f_res();
+    let v_next = (b / a).max(0.0);
+    let w_next = alpha * k_tot * v_next / c.r + (1.0 - alpha) * w_e;
+    let t_j = j_es * (w_next - w_e) / c.dt;
+    let t_axle = t0 - t_j * k_tot;
+    let w_mid = 0.5 * (w_e + w_next);
+    let v_mid = 0.5 * (c.v + v_next);
+    let w_kin_mid = k_tot * v_mid / c.r;
+    out.engine_work_j = t_e * w_mid * c.dt;
+    out.accessory_j = c.t_acc * w_mid * c.dt;
+    out.engine_inertia_j = t_j * w_mid * c.dt;
+    out.gearbox_loss_j = l_gb * w_kin_mid * c.dt;
+    out.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
+    // During a filtered shift the engine turns at another speed than the new gear implies: the
+    // difference is slip of the shifting clutches.
+    out.clutch_loss_j = (t_in_q - t_j - l_gb) * (w_mid - w_kin_mid) * c.dt;
+    book_vehicle(c, c.m_w, t_axle, v_next, out);
+    w_next
+}
+
+/// Unlocked torque converter: engine (with impeller) and vehicle (with turbine) as two bodies.
+/// `t_e` is the engine torque, `j_e` the engine-side inertia, `j_ts` the turbine-side inertia.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn converter(
+    tc: &TorqueConverter,
+    gb: &Gearbox,
+    fd: &FinalDrive,
+    c: &Ctx,
+    w_e: f64,
+    w_next: f64,
+    t_e: f64,
+    j_ts: f64,
+    out: &mut StepOut,
+) {
+    let k_tot = c.k_g * fd.ratio;
+    let w_t = k_tot * c.v / c.r;
+    let (t_imp, t_tur) = tc.coupling_torques(w_next, w_t);
+    let (l_gb, l_fd, t_axle) = driveline(gb, fd, c, w_t, t_tur);
+    let m_eff = c.m_w + j_ts * k_tot * k_tot / (c.r * c.r);
+    let v_next = next_speed(c, m_eff, t_axle);
+    let w_mid = 0.5 * (w_e + w_next);
+    let v_mid = 0.5 * (c.v + v_next);
+    let w_t_mid = k_tot * v_mid / c.r;
+    out.engine_work_j = t_e * w_mid * c.dt;
+    out.accessory_j = c.t_acc * w_mid * c.dt;
+    out.engine_inertia_j = (t_e - c.t_acc - t_imp) * w_mid * c.dt;
+    out.converter_loss_j = (t_imp * w_mid - t_tur * w_t_mid) * c.dt;
+    out.gearbox_loss_j = l_gb * w_t_mid * c.dt;
+    out.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
+    // The turbine-side inertia is part of m_eff, so its kinetic energy is in vehicle_ke_j; the
+    // turbine torque used for the axle already excludes nothing, so the turbine power is the input
+    // of the gearbox and the vehicle side is booked from the axle torque.
+    book_vehicle(c, m_eff, t_axle, v_next, out);
+}
+
+/// Slipping launch clutch (DCT, manual): the engine runs at `w_next` set by the controller and the
+/// clutch passes torque `t_clutch` to the gearbox input. `j_cs` is the clutch-output-side inertia.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn clutch_slip(
+    gb: &Gearbox,
+    fd: &FinalDrive,
+    c: &Ctx,
+    w_e: f64,
+    w_next: f64,
+    t_e: f64,
+    t_clutch: f64,
+    j_cs: f64,
+    out: &mut StepOut,
+) {
+    let k_tot = c.k_g * fd.ratio;
+    let w_in = k_tot * c.v / c.r;
+    let (l_gb, l_fd, t_axle) = driveline(gb, fd, c, w_in, t_clutch);
+    let m_eff = c.m_w + j_cs * k_tot * k_tot / (c.r * c.r);
+    let v_next = next_speed(c, m_eff, t_axle);
+    let w_mid = 0.5 * (w_e + w_next);
+    let v_mid = 0.5 * (c.v + v_next);
+    let w_in_mid = k_tot * v_mid / c.r;
+    out.engine_work_j = t_e * w_mid * c.dt;
+    out.accessory_j = c.t_acc * w_mid * c.dt;
+    out.engine_inertia_j = (t_e - c.t_acc - t_clutch) * w_mid * c.dt;
+    out.clutch_loss_j = t_clutch * (w_mid - w_in_mid) * c.dt;
+    out.gearbox_loss_j = l_gb * w_in_mid * c.dt;
+    out.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
+    book_vehicle(c, m_eff, t_axle, v_next, out);
+}

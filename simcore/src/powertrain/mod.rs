@@ -1,0 +1,163 @@
+//! Powertrains: one enum member per architecture, each with its own vehicle-level controller.
+//! Only the conventional powertrain exists so far; the electrified ones of the report
+//! (micro and mild hybrids, split and parallel HEVs and PHEVs, E-REV, fuel cell, BEV) become new
+//! members with their own plants and controllers, sharing the step interface below.
+
+pub mod conventional;
+mod coupling;
+
+use crate::components::accessories::Accessories;
+use crate::components::chassis::Chassis;
+use crate::components::wheel::Wheel;
+
+pub use conventional::{ConvState, Conventional};
+
+/// The powertrain of a vehicle.
+#[derive(Debug, Clone)]
+pub enum Powertrain {
+    /// Engine, start-up device (torque converter or clutch), gearbox and final drive.
+    Conventional(Box<Conventional>),
+}
+
+/// Powertrain state carried between steps (one member per powertrain).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PowertrainState {
+    /// State of a conventional powertrain.
+    Conventional(ConvState),
+}
+
+/// What the vehicle-level controller is asked for in a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Demand {
+    /// The driver's desired acceleration (m/s²) while following a trace.
+    Acceleration(f64),
+    /// Full accelerator pedal (performance tests); no shift-speed filter, performance shift speeds.
+    FullThrottle,
+    /// Hold the current speed as closely as possible with the accelerator only (steady-state tests).
+    Cruise,
+}
+
+/// The vehicle body the powertrain drives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Body {
+    /// Chassis (mass, road load).
+    pub chassis: Chassis,
+    /// Wheels.
+    pub wheel: Wheel,
+    /// Accessory load.
+    pub accessories: Accessories,
+}
+
+/// Environment of one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepEnv {
+    /// Vehicle speed at the start of the step (m/s).
+    pub v: f64,
+    /// Road grade (fraction).
+    pub grade: f64,
+    /// Step (s).
+    pub dt: f64,
+}
+
+/// Everything a step produced. Energies are for this step (J).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepOut {
+    /// Vehicle speed at the end of the step (m/s).
+    pub v_next: f64,
+    /// Fuel burned (kg).
+    pub fuel_kg: f64,
+    /// Engine brake work (J).
+    pub engine_work_j: f64,
+    /// Accessory work (J).
+    pub accessory_j: f64,
+    /// Change of kinetic energy of the engine-side rotating parts (J).
+    pub engine_inertia_j: f64,
+    /// Torque-converter loss (J).
+    pub converter_loss_j: f64,
+    /// Slip loss of clutches (launch clutch, shift clutches) (J).
+    pub clutch_loss_j: f64,
+    /// Gearbox loss (J).
+    pub gearbox_loss_j: f64,
+    /// Final-drive loss (J).
+    pub final_drive_loss_j: f64,
+    /// Change of kinetic energy of the vehicle and the wheel-side rotating parts (J).
+    pub vehicle_ke_j: f64,
+    /// Friction-brake work (J).
+    pub brake_j: f64,
+    /// Aerodynamic work (J) (for coastdown input: the whole coastdown road load).
+    pub drag_j: f64,
+    /// Rolling-resistance work (J).
+    pub rolling_j: f64,
+    /// Work against grade (J).
+    pub grade_j: f64,
+    /// Engine speed at the end of the step (rad/s).
+    pub engine_speed_radps: f64,
+    /// Engine torque (N·m).
+    pub engine_torque_nm: f64,
+    /// Accelerator pedal (0-1).
+    pub accel_pedal: f64,
+    /// Brake pedal (0-1).
+    pub brake_pedal: f64,
+    /// Gear engaged (1-based; 1 for a CVT).
+    pub gear: usize,
+    /// Gearbox ratio used.
+    pub ratio: f64,
+    /// True when a shift started in this step; `upshift` tells its direction.
+    pub shift_started: bool,
+    /// Direction of the shift that started.
+    pub upshift: bool,
+    /// Torque converter locked (or launch clutch engaged).
+    pub locked: bool,
+    /// Fuel cut off.
+    pub fuel_cut: bool,
+    /// Cylinders deactivated.
+    pub deac: bool,
+    /// Engine idling (vehicle stopped, idle governor).
+    pub idling: bool,
+}
+
+impl Powertrain {
+    /// Initial state at standstill (engine idling, first gear).
+    pub fn initial_state(&self) -> PowertrainState {
+        match self {
+            Powertrain::Conventional(c) => PowertrainState::Conventional(c.initial_state()),
+        }
+    }
+
+    /// State for a start at speed `v` (m/s) in the gear the maps select (passing tests).
+    pub fn state_at_speed(&self, body: &Body, v: f64) -> PowertrainState {
+        match self {
+            Powertrain::Conventional(c) => PowertrainState::Conventional(c.state_at_speed(body, v)),
+        }
+    }
+
+    /// Advances one step.
+    #[inline]
+    pub fn step(
+        &self,
+        body: &Body,
+        st: &mut PowertrainState,
+        demand: Demand,
+        env: &StepEnv,
+    ) -> StepOut {
+        match (self, st) {
+            (Powertrain::Conventional(c), PowertrainState::Conventional(s)) => {
+                c.step(body, s, demand, env)
+            }
+        }
+    }
+
+    /// Fuel lower heating value (J/kg) and density (kg/m³).
+    pub fn fuel_properties(&self) -> (f64, f64) {
+        match self {
+            Powertrain::Conventional(c) => (c.engine.lhv_j_per_kg, c.engine.density_kg_per_m3),
+        }
+    }
+
+    /// Number of gears.
+    pub fn n_gears(&self) -> usize {
+        match self {
+            Powertrain::Conventional(c) => c.gearbox.n_gears(),
+        }
+    }
+}

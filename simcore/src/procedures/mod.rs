@@ -1,0 +1,87 @@
+//! Test procedures (report "Test Procedure and Energy Consumption Calculations"): the EPA two-cycle
+//! procedure with the cold-start correction of Table 72, single cycles, and the performance tests
+//! used by sizing.
+
+pub mod cold_start;
+pub mod epa_two_cycle;
+pub mod performance;
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::Serialize;
+
+use crate::cycle::{BuiltinCycle, DriveCycle};
+use crate::error::{Error, Result};
+use crate::sim::{simulate, CycleResult, SimOptions, Trace};
+use crate::vehicle::Vehicle;
+
+pub use epa_two_cycle::{run_two_cycle, FtpResult, TwoCycleResult};
+
+/// A procedure the command line and the head can ask for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Procedure {
+    /// FTP (UDDS, cold-corrected) + HWFET, combined 55/45.
+    Epa2Cycle,
+    /// One hot UDDS.
+    Udds,
+    /// One hot HWFET.
+    Hwfet,
+    /// One hot US06.
+    Us06,
+}
+
+impl FromStr for Procedure {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s.trim() {
+            "epa2cycle" => Ok(Self::Epa2Cycle),
+            "udds" => Ok(Self::Udds),
+            "hwfet" => Ok(Self::Hwfet),
+            "us06" => Ok(Self::Us06),
+            _ => Err(Error::UnknownName {
+                kind: "procedure".into(),
+                name: s.into(),
+                known: "epa2cycle, udds, hwfet, us06".into(),
+            }),
+        }
+    }
+}
+
+impl fmt::Display for Procedure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Epa2Cycle => "epa2cycle",
+            Self::Udds => "udds",
+            Self::Hwfet => "hwfet",
+            Self::Us06 => "us06",
+        })
+    }
+}
+
+/// Runs one built-in cycle hot at step `dt_s`.
+pub fn run_cycle(
+    veh: &Vehicle,
+    cycle: BuiltinCycle,
+    dt_s: f64,
+    record: bool,
+) -> Result<(CycleResult, Option<Trace>)> {
+    run_drive_cycle(veh, &DriveCycle::builtin(cycle), dt_s, record)
+}
+
+/// Runs any drive cycle hot at step `dt_s`.
+pub fn run_drive_cycle(
+    veh: &Vehicle,
+    cycle: &DriveCycle,
+    dt_s: f64,
+    record: bool,
+) -> Result<(CycleResult, Option<Trace>)> {
+    let sampled = cycle.resample(dt_s)?;
+    simulate(
+        veh,
+        &sampled,
+        &SimOptions {
+            record_trace: record,
+        },
+    )
+}

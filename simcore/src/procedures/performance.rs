@@ -1,0 +1,145 @@
+//! Performance tests (report "Vehicle Powertrain Sizing Algorithms"): full-pedal acceleration
+//! 0-60 mph timed from initial vehicle movement (the clock starts after 1 ft), 50-80 mph passing,
+//! 0-30 mph; the highest speed sustained on a grade (gradeability, at a given mass) and top speed.
+//!
+//! Accelerations are simulated with the same plant and controller as the cycles, at full pedal
+//! (performance shift speeds, no shift-speed filter). Steady speeds are found from the full-load
+//! force balance in the best gear, with the gearbox and final-drive losses at that point.
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::powertrain::{Demand, Powertrain, StepEnv};
+use crate::units::{mph_to_mps, mps_to_mph, M_PER_FT};
+use crate::vehicle::Vehicle;
+
+/// Step of the acceleration simulations (s).
+pub const PERFORMANCE_STEP_S: f64 = 0.05;
+/// Longest acceleration simulated before the test is declared unreachable (s).
+const MAX_TIME_S: f64 = 90.0;
+
+/// All performance figures of a vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PerformanceResult {
+    /// 0-60 mph from initial vehicle movement (s).
+    pub zero_to_sixty_s: f64,
+    /// 0-30 mph from initial vehicle movement (s).
+    pub zero_to_thirty_s: f64,
+    /// 50-80 mph (s).
+    pub fifty_to_eighty_s: f64,
+    /// Highest speed sustained on a 6 % grade at GVWR (mph).
+    pub grade_6pct_speed_mph: f64,
+    /// Top speed on the level at test mass (mph).
+    pub top_speed_mph: f64,
+}
+
+/// Time (s) to accelerate at full pedal from `v0` to `v1` (m/s). From standstill with `ivm`, the
+/// clock starts once the vehicle has moved 1 ft.
+pub fn acceleration_time(veh: &Vehicle, v0: f64, v1: f64, ivm: bool) -> Result<f64> {
+    let test = format!("{:.0}-{:.0} mph", mps_to_mph(v0), mps_to_mph(v1));
+    let mut st = if v0 > 0.0 {
+        veh.powertrain.state_at_speed(&veh.body, v0)
+    } else {
+        veh.powertrain.initial_state()
+    };
+    let dt = PERFORMANCE_STEP_S;
+    let (mut t, mut x, mut v) = (0.0_f64, 0.0_f64, v0);
+    let mut t_start = if ivm && v0 == 0.0 { None } else { Some(0.0) };
+    while t < MAX_TIME_S {
+        let out = veh.powertrain.step(
+            &veh.body,
+            &mut st,
+            Demand::FullThrottle,
+            &StepEnv { v, grade: 0.0, dt },
+        );
+        if !out.v_next.is_finite() {
+            return Err(Error::Performance {
+                test,
+                reason: format!("non-finite speed at t = {t:.2} s"),
+            });
+        }
+        let x_next = x + 0.5 * (v + out.v_next) * dt;
+        if t_start.is_none() && x_next >= M_PER_FT {
+            let f = (M_PER_FT - x) / (x_next - x).max(1e-12);
+            t_start = Some(t + f * dt);
+        }
+        if out.v_next >= v1 {
+            let f = (v1 - v) / (out.v_next - v).max(1e-12);
+            return Ok(t + f * dt - t_start.unwrap_or(0.0));
+        }
+        t += dt;
+        x = x_next;
+        v = out.v_next;
+    }
+    Err(Error::Performance {
+        test,
+        reason: format!(
+            "the vehicle reaches only {:.1} mph after {MAX_TIME_S} s at full pedal",
+            mps_to_mph(v)
+        ),
+    })
+}
+
+/// Largest full-load wheel force (N) at speed `v` over all gears (or CVT ratios), with losses.
+pub fn max_wheel_force(veh: &Vehicle, v: f64) -> f64 {
+    let Powertrain::Conventional(c) = &veh.powertrain;
+    let r = veh.body.wheel.radius_m;
+    let kfd = c.final_drive.ratio;
+    let eng = &c.engine;
+    let force = |gear: usize, k: f64| {
+        let w = k * kfd * v / r;
+        if w > eng.max_speed_radps || w < eng.idle_speed_radps {
+            return 0.0;
+        }
+        let t_in = eng.wot_torque(w) - veh.body.accessories.engine_torque(w);
+        let l_gb = c.gearbox.loss_torque(gear, k, w, t_in);
+        let t_fd = (t_in - l_gb) * k;
+        let l_fd = c.final_drive.loss_torque(kfd * v / r, t_fd);
+        ((t_fd - l_fd) * kfd / r).max(0.0)
+    };
+    if c.gearbox.kind.is_cvt() {
+        let (lo, hi) = c.gearbox.ratio_range();
+        (0..=60)
+            .map(|i| force(1, lo + (hi - lo) * i as f64 / 60.0))
+            .fold(0.0, f64::max)
+    } else {
+        (1..=c.gearbox.n_gears())
+            .map(|g| force(g, c.gearbox.ratio(g)))
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Highest steady speed (m/s) on `grade` (fraction) at mass `mass_kg`, or 0 if the vehicle cannot
+/// climb it at all. Searched from 0 to 250 km/h in 0.05 m/s steps.
+pub fn max_steady_speed(veh: &Vehicle, grade: f64, mass_kg: f64) -> f64 {
+    let mut ch = veh.body.chassis;
+    ch.mass_kg = mass_kg;
+    let (f_grade, cos_g) = ch.grade_force(grade);
+    let coast = ch.road_load.is_coastdown();
+    let mut best = 0.0;
+    let mut v = 0.5;
+    while v < 70.0 {
+        let f_roll = if coast {
+            0.0
+        } else {
+            veh.body.wheel.rolling_force(v, mass_kg, cos_g)
+        };
+        let need = ch.drag_force(v) + f_roll + f_grade;
+        if max_wheel_force(veh, v) >= need {
+            best = v;
+        }
+        v += 0.05;
+    }
+    best
+}
+
+/// Runs every performance test; gradeability at the vehicle's GVWR.
+pub fn run_performance(veh: &Vehicle) -> Result<PerformanceResult> {
+    Ok(PerformanceResult {
+        zero_to_sixty_s: acceleration_time(veh, 0.0, mph_to_mps(60.0), true)?,
+        zero_to_thirty_s: acceleration_time(veh, 0.0, mph_to_mps(30.0), true)?,
+        fifty_to_eighty_s: acceleration_time(veh, mph_to_mps(50.0), mph_to_mps(80.0), false)?,
+        grade_6pct_speed_mph: mps_to_mph(max_steady_speed(veh, 0.06, veh.masses.gvwr_kg)),
+        top_speed_mph: mps_to_mph(max_steady_speed(veh, 0.0, veh.body.chassis.mass_kg)),
+    })
+}

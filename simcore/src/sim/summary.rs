@@ -1,0 +1,324 @@
+//! Cycle results: fuel, distance, energy flows and the statistics the report's QA/QC looks at
+//! (engine efficiency, shifts, time in gear, lock-up share, fuel cut-off and deactivation time,
+//! trace misses), accumulated step by step without allocation.
+
+use serde::Serialize;
+
+use crate::powertrain::StepOut;
+use crate::units::{L_PER_GAL, M_PER_MILE};
+
+/// Most gears a summary keeps time for.
+pub const MAX_GEARS: usize = 12;
+
+/// Energy flows over a cycle (J). `engine_work_j` equals the sum of the others up to the
+/// integration error (the energy balance).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct EnergyBalance {
+    /// Engine brake work, net (positive minus motoring).
+    pub engine_work_j: f64,
+    /// Accessory load.
+    pub accessory_j: f64,
+    /// Change in kinetic energy of the engine-side rotating parts.
+    pub engine_inertia_j: f64,
+    /// Torque-converter loss.
+    pub converter_loss_j: f64,
+    /// Clutch slip (launch clutch and shifting clutches).
+    pub clutch_loss_j: f64,
+    /// Gearbox loss.
+    pub gearbox_loss_j: f64,
+    /// Final-drive loss.
+    pub final_drive_loss_j: f64,
+    /// Change in kinetic energy of the vehicle and its wheel-side rotating parts.
+    pub vehicle_ke_j: f64,
+    /// Friction brakes.
+    pub brake_j: f64,
+    /// Aerodynamic drag (coastdown input: the whole coastdown road load).
+    pub drag_j: f64,
+    /// Rolling resistance.
+    pub rolling_j: f64,
+    /// Grade.
+    pub grade_j: f64,
+}
+
+impl EnergyBalance {
+    /// Sum of every destination of the engine work.
+    pub fn destinations_j(&self) -> f64 {
+        self.accessory_j
+            + self.engine_inertia_j
+            + self.converter_loss_j
+            + self.clutch_loss_j
+            + self.gearbox_loss_j
+            + self.final_drive_loss_j
+            + self.vehicle_ke_j
+            + self.brake_j
+            + self.drag_j
+            + self.rolling_j
+            + self.grade_j
+    }
+
+    #[inline]
+    fn add(&mut self, o: &StepOut) {
+        self.engine_work_j += o.engine_work_j;
+        self.accessory_j += o.accessory_j;
+        self.engine_inertia_j += o.engine_inertia_j;
+        self.converter_loss_j += o.converter_loss_j;
+        self.clutch_loss_j += o.clutch_loss_j;
+        self.gearbox_loss_j += o.gearbox_loss_j;
+        self.final_drive_loss_j += o.final_drive_loss_j;
+        self.vehicle_ke_j += o.vehicle_ke_j;
+        self.brake_j += o.brake_j;
+        self.drag_j += o.drag_j;
+        self.rolling_j += o.rolling_j;
+        self.grade_j += o.grade_j;
+    }
+}
+
+/// Fuel and distance of one phase (bag) of a cycle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PhaseResult {
+    /// Phase name.
+    pub name: String,
+    /// Distance driven (m).
+    pub distance_m: f64,
+    /// Fuel burned (kg).
+    pub fuel_kg: f64,
+}
+
+/// Shift counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct ShiftCounts {
+    /// Upshift events.
+    pub up: u32,
+    /// Downshift events.
+    pub down: u32,
+    /// All shift events.
+    pub total: u32,
+}
+
+/// Result of one cycle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CycleResult {
+    /// Cycle name.
+    pub cycle: String,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// Distance driven (m).
+    pub distance_m: f64,
+    /// Distance of the trace (m).
+    pub trace_distance_m: f64,
+    /// Fuel burned (kg).
+    pub fuel_kg: f64,
+    /// Fuel volume (L).
+    pub fuel_l: f64,
+    /// Fuel consumption (L/100 km).
+    pub l_per_100km: f64,
+    /// Fuel consumption (gal/100 mi).
+    pub gal_per_100mi: f64,
+    /// Fuel economy (mpg).
+    pub mpg: f64,
+    /// CO2 (g/mi).
+    pub co2_g_per_mi: f64,
+    /// Per-phase fuel and distance.
+    pub phases: Vec<PhaseResult>,
+    /// Energy flows.
+    pub energy: EnergyBalance,
+    /// Average engine efficiency: positive brake work over the fuel energy burned.
+    pub engine_efficiency: f64,
+    /// Shift events.
+    pub shifts: ShiftCounts,
+    /// Time in each gear (s), index 0 = first gear.
+    pub time_in_gear_s: Vec<f64>,
+    /// Share of the time the converter (or launch clutch) was locked while the vehicle moved.
+    pub lockup_share: f64,
+    /// Time with the fuel cut off (s).
+    pub fuel_cut_s: f64,
+    /// Time with cylinders deactivated (s).
+    pub deac_s: f64,
+    /// Time idling at standstill (s).
+    pub idle_s: f64,
+    /// Time outside the ±2 mph band of the trace (s).
+    pub trace_miss_s: f64,
+    /// Distance driven while outside the band (m).
+    pub trace_miss_distance_m: f64,
+    /// Largest speed error (m/s).
+    pub max_speed_error_mps: f64,
+}
+
+/// Accumulator filled by the step loop.
+#[derive(Debug, Clone)]
+pub struct Accumulator {
+    pub(crate) energy: EnergyBalance,
+    pub(crate) positive_engine_work_j: f64,
+    pub(crate) fuel_kg: f64,
+    pub(crate) distance_m: f64,
+    pub(crate) trace_distance_m: f64,
+    pub(crate) phase_fuel_kg: Vec<f64>,
+    pub(crate) phase_distance_m: Vec<f64>,
+    pub(crate) shifts: ShiftCounts,
+    pub(crate) gear_s: [f64; MAX_GEARS],
+    pub(crate) moving_s: f64,
+    pub(crate) locked_moving_s: f64,
+    pub(crate) fuel_cut_s: f64,
+    pub(crate) deac_s: f64,
+    pub(crate) idle_s: f64,
+    pub(crate) miss_s: f64,
+    pub(crate) miss_m: f64,
+    pub(crate) max_err: f64,
+}
+
+impl Accumulator {
+    /// An empty accumulator for a cycle of `n_phases` phases.
+    pub fn new(n_phases: usize) -> Self {
+        Self {
+            energy: EnergyBalance::default(),
+            positive_engine_work_j: 0.0,
+            fuel_kg: 0.0,
+            distance_m: 0.0,
+            trace_distance_m: 0.0,
+            phase_fuel_kg: vec![0.0; n_phases.max(1)],
+            phase_distance_m: vec![0.0; n_phases.max(1)],
+            shifts: ShiftCounts::default(),
+            gear_s: [0.0; MAX_GEARS],
+            moving_s: 0.0,
+            locked_moving_s: 0.0,
+            fuel_cut_s: 0.0,
+            deac_s: 0.0,
+            idle_s: 0.0,
+            miss_s: 0.0,
+            miss_m: 0.0,
+            max_err: 0.0,
+        }
+    }
+
+    /// Adds one step: `v` the speed at its start, `trace_v` and `trace_v_next` the trace's speeds
+    /// at its start and end, `band` the miss tolerance (m/s), `phase` the phase index.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn add(
+        &mut self,
+        o: &StepOut,
+        v: f64,
+        trace_v: f64,
+        trace_v_next: f64,
+        dt: f64,
+        band: f64,
+        phase: usize,
+    ) {
+        self.energy.add(o);
+        if o.engine_work_j > 0.0 {
+            self.positive_engine_work_j += o.engine_work_j;
+        }
+        let d = 0.5 * (v + o.v_next) * dt;
+        self.fuel_kg += o.fuel_kg;
+        self.distance_m += d;
+        self.trace_distance_m += 0.5 * (trace_v + trace_v_next) * dt;
+        let p = phase.min(self.phase_fuel_kg.len() - 1);
+        self.phase_fuel_kg[p] += o.fuel_kg;
+        self.phase_distance_m[p] += d;
+        if o.shift_started {
+            self.shifts.total += 1;
+            if o.upshift {
+                self.shifts.up += 1;
+            } else {
+                self.shifts.down += 1;
+            }
+        }
+        if o.v_next > 0.0 || v > 0.0 {
+            self.moving_s += dt;
+            self.gear_s[(o.gear.max(1) - 1).min(MAX_GEARS - 1)] += dt;
+            if o.locked {
+                self.locked_moving_s += dt;
+            }
+        }
+        if o.fuel_cut {
+            self.fuel_cut_s += dt;
+        }
+        if o.deac {
+            self.deac_s += dt;
+        }
+        if o.idling {
+            self.idle_s += dt;
+        }
+        let err = (o.v_next - trace_v_next).abs();
+        if err > self.max_err {
+            self.max_err = err;
+        }
+        if err > band {
+            self.miss_s += dt;
+            self.miss_m += d;
+        }
+    }
+
+    /// Final figures. `density` (kg/m³) and `co2_per_kg` (kg CO2 per kg fuel) come from the fuel;
+    /// `lhv` (J/kg) for the engine efficiency.
+    #[allow(clippy::too_many_arguments)]
+    pub fn finish(
+        &self,
+        cycle: &str,
+        duration_s: f64,
+        phase_names: &[String],
+        n_gears: usize,
+        density: f64,
+        lhv: f64,
+        co2_per_kg: f64,
+    ) -> CycleResult {
+        let fuel_l = self.fuel_kg / density * 1000.0;
+        let km = self.distance_m / 1000.0;
+        let mi = self.distance_m / M_PER_MILE;
+        let gal = fuel_l / L_PER_GAL;
+        let phases = self
+            .phase_fuel_kg
+            .iter()
+            .zip(&self.phase_distance_m)
+            .enumerate()
+            .map(|(i, (f, d))| PhaseResult {
+                name: phase_names
+                    .get(i)
+                    .cloned()
+                    .unwrap_or_else(|| cycle.to_string()),
+                distance_m: *d,
+                fuel_kg: *f,
+            })
+            .collect();
+        CycleResult {
+            cycle: cycle.to_string(),
+            duration_s,
+            distance_m: self.distance_m,
+            trace_distance_m: self.trace_distance_m,
+            fuel_kg: self.fuel_kg,
+            fuel_l,
+            l_per_100km: if km > 0.0 {
+                fuel_l / km * 100.0
+            } else {
+                f64::NAN
+            },
+            gal_per_100mi: if mi > 0.0 { gal / mi * 100.0 } else { f64::NAN },
+            mpg: if gal > 0.0 { mi / gal } else { f64::INFINITY },
+            co2_g_per_mi: if mi > 0.0 {
+                self.fuel_kg * co2_per_kg * 1000.0 / mi
+            } else {
+                f64::NAN
+            },
+            phases,
+            energy: self.energy,
+            engine_efficiency: if self.fuel_kg > 0.0 {
+                self.positive_engine_work_j / (self.fuel_kg * lhv)
+            } else {
+                0.0
+            },
+            shifts: self.shifts,
+            time_in_gear_s: self.gear_s[..n_gears.clamp(1, MAX_GEARS)].to_vec(),
+            lockup_share: if self.moving_s > 0.0 {
+                self.locked_moving_s / self.moving_s
+            } else {
+                0.0
+            },
+            fuel_cut_s: self.fuel_cut_s,
+            deac_s: self.deac_s,
+            idle_s: self.idle_s,
+            trace_miss_s: self.miss_s,
+            trace_miss_distance_m: self.miss_m,
+            max_speed_error_mps: self.max_err,
+        }
+    }
+}

@@ -1,0 +1,317 @@
+//! From a [`VehicleSpec`] to a runnable [`Vehicle`]: resolve catalog names and class defaults,
+//! generate (or load) and scale the engine map, build the gearbox loss tables, the torque converter
+//! and the shift maps, and add up the masses (report "Vehicle Component Weight Selection").
+//!
+//! Engine mass follows the report's regressions on peak power (gasoline NA
+//! `0.494526·P + 58.7248`, turbo `0.494828·P + 50.1853`, diesel `1.04559·P + 95.2388`, kg with P
+//! in kW). Vehicles with a torque converter carry 12 kg for it (a typical automatic's converter;
+//! Tables 62-63 list gearbox and final drive only). The gearbox loss rules are normalised to a rated
+//! input torque of 1.5 × the engine's peak torque (a box is rated above the engine it serves).
+
+use std::path::Path;
+
+use super::spec::VehicleSpec;
+use super::{MassBreakdown, Targets, Vehicle};
+use crate::catalog::classes::{lugging_speed_radps, ClassData};
+use crate::catalog::{engines, fuels, transmissions};
+use crate::components::accessories::Accessories;
+use crate::components::chassis::{Chassis, RoadLoad};
+use crate::components::engine::Engine;
+use crate::components::engine_map::{EngineMap, FuelKind};
+use crate::components::final_drive::FinalDrive;
+use crate::components::gearbox::{Gearbox, GearboxKind};
+use crate::components::gearbox_loss::{AuLevel, CvtKind};
+use crate::components::torque_converter::{ConverterFamily, TorqueConverter};
+use crate::components::wheel::Wheel;
+use crate::control::driver::Driver;
+use crate::control::shift_controller::{ShiftController, ShiftControllerParams};
+use crate::control::shift_map::{Driveline, ShiftMap, ShiftMapParams};
+use crate::error::{Error, Result};
+use crate::powertrain::{Body, Conventional, Powertrain};
+use crate::units::{mph_to_mps, KG_PER_LB};
+
+/// Mass of a torque converter (kg).
+const TORQUE_CONVERTER_KG: f64 = 12.0;
+/// EPA test load above curb: 300 lb.
+const TEST_LOAD_KG: f64 = 300.0 * KG_PER_LB;
+
+/// Engine mass (kg) from peak power by the report's regressions.
+pub fn engine_mass_kg(peak_power_kw: f64, fuel: FuelKind, turbo: bool) -> f64 {
+    match (fuel, turbo) {
+        (FuelKind::Diesel, _) => 1.04559 * peak_power_kw + 95.2388,
+        (FuelKind::Gasoline, true) => 0.494828 * peak_power_kw + 50.1853,
+        (FuelKind::Gasoline, false) => 0.494526 * peak_power_kw + 58.7248,
+    }
+}
+
+/// GVWR (kg) from curb mass (kg): 1.224 × curb + 279.59.
+pub fn gvwr_kg(curb_kg: f64) -> f64 {
+    1.224 * curb_kg + 279.59
+}
+
+/// Builds a vehicle. `base_dir` resolves relative file names in the spec (the vehicle file's folder).
+pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
+    let class = match (spec.class, spec.performance) {
+        (Some(c), p) => Some(ClassData::get(
+            c,
+            p.unwrap_or(crate::catalog::classes::Performance::Base),
+        )?),
+        (None, _) => None,
+    };
+    let field = |f: &str, reason: String| Error::Spec {
+        file: "vehicle".into(),
+        field: f.into(),
+        reason,
+    };
+
+    // Engine.
+    let e = &spec.engine;
+    let mut map = if let Some(name) = &e.catalog {
+        engines::map(name)?
+    } else if let Some(d) = &e.design {
+        EngineMap::generate(d)?
+    } else if let Some(p) = &e.map_csv {
+        EngineMap::from_csv_path(&base_dir.join(p))?
+    } else {
+        return Err(field("engine", "no engine source".into()));
+    };
+    if let Some(p) = e.power_kw {
+        map = map.scaled_to_power(p * 1000.0)?;
+    }
+    let turbo = map.turbo;
+    let fuel = map.fuel;
+    let engine = Engine::new(map)?;
+    let engine_kg = e
+        .mass_kg
+        .unwrap_or_else(|| engine_mass_kg(engine.peak_power_w / 1000.0, fuel, turbo));
+
+    // Transmission.
+    let t = &spec.transmission;
+    let (tname, kind, ratios, fd_key, mass_key) = if let Some(name) = &t.catalog {
+        let d = transmissions::get(name)?;
+        let ratios = t.ratios.clone().unwrap_or(d.ratios);
+        (
+            d.name.to_string(),
+            d.kind,
+            ratios,
+            Some(d.final_drive_key),
+            Some(d.mass_key),
+        )
+    } else {
+        let kind_s = t.kind.as_deref().unwrap_or("automatic");
+        let level = t.level.as_deref();
+        let kind = match kind_s {
+            "automatic" => GearboxKind::Automatic(match level {
+                Some("au+") => AuLevel::AuPlus,
+                Some("au++") => AuLevel::AuPlusPlus,
+                _ => AuLevel::Au,
+            }),
+            "dct" => GearboxKind::Dct,
+            "manual" => GearboxKind::Manual,
+            _ => GearboxKind::Cvt(if level == Some("cvt+") {
+                CvtKind::CvtPlus
+            } else {
+                CvtKind::Cvt
+            }),
+        };
+        (
+            kind_s.to_string(),
+            kind,
+            t.ratios.clone().unwrap_or_default(),
+            None,
+            None,
+        )
+    };
+    let final_drive_ratio = match (t.final_drive, &class, fd_key) {
+        (Some(r), _, _) => r,
+        (None, Some(c), Some(k)) => c.final_drive_ratio(k, turbo)?,
+        _ => {
+            return Err(field(
+                "transmission.final_drive",
+                "required for a custom transmission".into(),
+            ))
+        }
+    };
+    let rated = 1.5 * engine.peak_torque_nm;
+    let gearbox = Gearbox::new(&tname, kind, ratios, rated, final_drive_ratio)?;
+    let mut final_drive = FinalDrive::new(final_drive_ratio)?;
+    let tc_kg = if kind.has_torque_converter() {
+        TORQUE_CONVERTER_KG
+    } else {
+        0.0
+    };
+    let gearbox_kg = match (t.mass_kg, &class, mass_key) {
+        (Some(m), _, _) => m,
+        (None, Some(c), Some(k)) => c.gearbox_mass_kg(k)?,
+        _ => 0.0,
+    };
+    let fd_kg = match (t.final_drive_mass_kg, &class, mass_key) {
+        (Some(m), _, _) => m,
+        (None, Some(c), Some(k)) => c.final_drive_mass_kg(k)?,
+        _ => 0.0,
+    };
+
+    // Glider and masses.
+    let b = &spec.body;
+    let g = class.map(|c| c.glider);
+    let pick = |v: Option<f64>, d: Option<f64>| v.or(d).unwrap_or(0.0);
+    let glider_kg = pick(b.body_kg, g.map(|g| g.body_kg))
+        + pick(b.chassis_kg, g.map(|g| g.chassis_kg))
+        + pick(b.interior_kg, g.map(|g| g.interior_kg))
+        + pick(b.safety_kg, g.map(|g| g.safety_kg))
+        + pick(b.thermal_kg, g.map(|g| g.thermal_kg))
+        + pick(b.brakes_kg, g.map(|g| g.brakes_kg))
+        + pick(b.steering_kg, g.map(|g| g.steering_kg))
+        + pick(b.electrical_kg, g.map(|g| g.electrical_kg))
+        + b.other_kg.unwrap_or(0.0);
+    let curb_kg = glider_kg + engine_kg + gearbox_kg + tc_kg + fd_kg;
+    let r = &spec.road_load;
+    let (road_load, test_kg) = if let (Some(a), Some(bb), Some(c), Some(etw)) =
+        (r.a_lbf, r.b_lbf_per_mph, r.c_lbf_per_mph2, r.etw_lb)
+    {
+        final_drive.spin_in_road_load = true;
+        (RoadLoad::from_coastdown_lbf(a, bb, c), etw * KG_PER_LB)
+    } else {
+        if glider_kg <= 0.0 {
+            return Err(field("body", "give the glider masses or a `class`".into()));
+        }
+        let cd = r.cd.or(class.map(|c| c.cd)).unwrap_or(0.3);
+        let area = r
+            .frontal_area_m2
+            .or(class.map(|c| c.frontal_area_m2))
+            .unwrap_or(2.3);
+        (
+            RoadLoad::Physical {
+                cd,
+                frontal_area_m2: area,
+            },
+            curb_kg + b.test_load_kg.unwrap_or(TEST_LOAD_KG),
+        )
+    };
+    let chassis = Chassis {
+        mass_kg: test_kg,
+        road_load,
+    };
+    chassis.validate()?;
+    let radius = spec
+        .wheel
+        .radius_m
+        .or(class.map(|c| c.wheel_radius_m))
+        .ok_or_else(|| {
+            field(
+                "wheel.radius_m",
+                "required when no `class` gives a default".into(),
+            )
+        })?;
+    let inertia = spec
+        .wheel
+        .inertia_kgm2
+        .unwrap_or_else(|| Wheel::default_inertia_kgm2(radius));
+    let wheel = Wheel {
+        radius_m: radius,
+        rr_c1: r.rr_c1.unwrap_or(Wheel::REPORT_RR_C1),
+        rr_c2_s_per_m: r.rr_c2_s_per_m.unwrap_or(Wheel::REPORT_RR_C2),
+        inertia_kgm2: inertia,
+        driven_inertia_kgm2: 0.5 * inertia,
+        max_brake_torque_nm: Wheel::MAX_BRAKE_TORQUE_NM,
+    };
+    wheel.validate()?;
+    let accessories = Accessories {
+        power_w: spec
+            .accessories
+            .power_w
+            .or(class.map(|c| c.accessory_conventional_w))
+            .unwrap_or(250.0),
+    };
+    accessories.validate()?;
+
+    // Controls.
+    let n = gearbox.n_gears();
+    let lug = lugging_speed_radps(n, turbo)?;
+    let shift_map = if kind.is_cvt() {
+        ShiftMap::build(
+            &engine,
+            Driveline {
+                ratios: &[1.0],
+                final_drive: final_drive_ratio,
+                wheel_radius_m: radius,
+                lugging_radps: lug,
+            },
+            &ShiftMapParams::default(),
+        )?
+    } else {
+        ShiftMap::build(
+            &engine,
+            Driveline {
+                ratios: &gearbox.ratios,
+                final_drive: final_drive_ratio,
+                wheel_radius_m: radius,
+                lugging_radps: lug,
+            },
+            &ShiftMapParams::default(),
+        )?
+    };
+    let shift = ShiftController {
+        map: shift_map,
+        ratios: gearbox.ratios.clone(),
+        params: ShiftControllerParams::for_gears(n),
+    };
+    let converter = if kind.has_torque_converter() {
+        Some(TorqueConverter::new(
+            ConverterFamily::LightDuty,
+            engine.peak_torque_nm,
+        )?)
+    } else {
+        None
+    };
+    let conv = Conventional::new(engine, converter, gearbox, final_drive, shift)?;
+
+    let targets = match (
+        spec.targets.zero_to_sixty_s,
+        spec.targets.fifty_to_eighty_s,
+        &class,
+    ) {
+        (a, b, Some(c)) => Some((a.unwrap_or(c.target_0_60_s), b.unwrap_or(c.target_50_80_s))),
+        (Some(a), Some(b), None) => Some((a, b)),
+        _ => None,
+    }
+    .map(|(a, b)| Targets {
+        zero_to_sixty_s: a,
+        fifty_to_eighty_s: b,
+        grade_speed_mps: mph_to_mps(65.0),
+        grade: 0.06,
+    });
+
+    let name = spec.name.clone().unwrap_or_else(|| match &class {
+        Some(c) => format!(
+            "{}/{}/{}/{}",
+            c.class,
+            c.performance,
+            e.catalog.as_deref().unwrap_or("engine"),
+            tname
+        ),
+        None => "vehicle".to_string(),
+    });
+    Ok(Vehicle {
+        name,
+        body: Body {
+            chassis,
+            wheel,
+            accessories,
+        },
+        powertrain: Powertrain::Conventional(Box::new(conv)),
+        driver: Driver::default(),
+        turbo,
+        co2_per_kg_fuel: fuels::co2_per_kg(fuel),
+        masses: MassBreakdown {
+            glider_kg,
+            engine_kg,
+            transmission_kg: gearbox_kg + tc_kg,
+            final_drive_kg: fd_kg,
+            curb_kg,
+            test_kg,
+            gvwr_kg: gvwr_kg(curb_kg),
+        },
+        targets,
+    })
+}

@@ -1,0 +1,377 @@
+//! The vehicle input file (TOML): physical attributes, or catalog names with the class defaults of
+//! the process report, or the EPA coastdown road-load coefficients. Unknown fields are refused, and
+//! every invalid value is reported with the dotted name of its field.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::catalog::classes::{Performance, VehicleClass};
+use crate::components::engine_map::EngineDesign;
+use crate::error::{Error, Result};
+
+/// A vehicle as the user describes it.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// Display name.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Vehicle class: fills road load, wheel radius, glider masses, accessory load, final drive and
+    /// sizing targets from the catalog where the file does not give them.
+    #[serde(default)]
+    pub class: Option<VehicleClass>,
+    /// Performance category (with `class`).
+    #[serde(default)]
+    pub performance: Option<Performance>,
+    /// Engine.
+    pub engine: EngineSpec,
+    /// Transmission and final drive.
+    pub transmission: TransmissionSpec,
+    /// Glider and test load masses.
+    #[serde(default)]
+    pub body: BodySpec,
+    /// Road load.
+    #[serde(default)]
+    pub road_load: RoadLoadSpec,
+    /// Wheels.
+    #[serde(default)]
+    pub wheel: WheelSpec,
+    /// Accessory load.
+    #[serde(default)]
+    pub accessories: AccessorySpec,
+    /// Performance targets for sizing (default: the class's Table 73 row).
+    #[serde(default)]
+    pub targets: TargetSpec,
+}
+
+/// Engine: a catalog name, a full design, or a measured map file; optionally scaled to a power.
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct EngineSpec {
+    /// Catalog engine (`eng01`).
+    #[serde(default)]
+    pub catalog: Option<String>,
+    /// Full technology description for the map generator.
+    #[serde(default)]
+    pub design: Option<EngineDesign>,
+    /// Measured map (CSV: speed_rpm, torque_nm, fuel_gps), relative to the vehicle file.
+    #[serde(default)]
+    pub map_csv: Option<String>,
+    /// Peak power to scale the engine to (kW).
+    #[serde(default)]
+    pub power_kw: Option<f64>,
+    /// Engine mass (kg); default: the report's regression on power.
+    #[serde(default)]
+    pub mass_kg: Option<f64>,
+}
+
+/// Transmission: a catalog name or a kind with ratios.
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct TransmissionSpec {
+    /// Catalog transmission (`6AU`, `10AU+`, `6DCT`, `CVT`, `6DM`...).
+    #[serde(default)]
+    pub catalog: Option<String>,
+    /// Kind when not from the catalog: `automatic`, `dct`, `manual` or `cvt`.
+    #[serde(default)]
+    pub kind: Option<String>,
+    /// Automatic efficiency level: `au`, `au+` or `au++` (default `au`); CVT: `cvt` or `cvt+`.
+    #[serde(default)]
+    pub level: Option<String>,
+    /// Gear ratios, first gear first (CVT: `[ratio_max, ratio_min]`).
+    #[serde(default)]
+    pub ratios: Option<Vec<f64>>,
+    /// Final drive ratio (default: Tables 57-58 for the class).
+    #[serde(default)]
+    pub final_drive: Option<f64>,
+    /// Gearbox mass (kg, default Table 63).
+    #[serde(default)]
+    pub mass_kg: Option<f64>,
+    /// Final drive mass (kg, default Table 62).
+    #[serde(default)]
+    pub final_drive_mass_kg: Option<f64>,
+}
+
+/// Glider masses (kg) of Tables 47-54 and the test load.
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Body.
+    pub body_kg: Option<f64>,
+    /// Chassis.
+    pub chassis_kg: Option<f64>,
+    /// Interior.
+    pub interior_kg: Option<f64>,
+    /// Safety systems.
+    pub safety_kg: Option<f64>,
+    /// Thermal system.
+    pub thermal_kg: Option<f64>,
+    /// Brake mechanism.
+    pub brakes_kg: Option<f64>,
+    /// Steering.
+    pub steering_kg: Option<f64>,
+    /// Electrical accessories.
+    pub electrical_kg: Option<f64>,
+    /// Any other mass (kg), e.g. a measured difference to the curb weight.
+    pub other_kg: Option<f64>,
+    /// Test load above curb (kg; default 300 lb as in EPA test weights).
+    pub test_load_kg: Option<f64>,
+}
+
+/// Road load: drag coefficient and frontal area (rolling in the wheel), or EPA coastdown targets.
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RoadLoadSpec {
+    /// Drag coefficient.
+    pub cd: Option<f64>,
+    /// Frontal area (m²).
+    pub frontal_area_m2: Option<f64>,
+    /// Rolling-resistance constant (default 0.009).
+    pub rr_c1: Option<f64>,
+    /// Rolling-resistance speed term (s/m, default 0.00012).
+    pub rr_c2_s_per_m: Option<f64>,
+    /// EPA coastdown target A (lbf).
+    pub a_lbf: Option<f64>,
+    /// EPA coastdown target B (lbf/mph); may be negative.
+    pub b_lbf_per_mph: Option<f64>,
+    /// EPA coastdown target C (lbf/mph²).
+    pub c_lbf_per_mph2: Option<f64>,
+    /// Equivalent test weight (lb), required with the coastdown coefficients.
+    pub etw_lb: Option<f64>,
+}
+
+/// Wheels.
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct WheelSpec {
+    /// Effective rolling radius (m; default Table 43).
+    pub radius_m: Option<f64>,
+    /// Inertia of all four wheels (kg·m²; default from the radius).
+    pub inertia_kgm2: Option<f64>,
+}
+
+/// Accessory load.
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct AccessorySpec {
+    /// Constant base load (W; default Table 71).
+    pub power_w: Option<f64>,
+}
+
+/// Sizing targets.
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    /// 0-60 mph time (s).
+    pub zero_to_sixty_s: Option<f64>,
+    /// 50-80 mph time (s).
+    pub fifty_to_eighty_s: Option<f64>,
+}
+
+impl VehicleSpec {
+    /// Parses TOML text; `file` names the source in errors.
+    pub fn from_toml_str(file: &str, text: &str) -> Result<Self> {
+        let spec: VehicleSpec = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        spec.validate(file)?;
+        Ok(spec)
+    }
+
+    /// Reads and parses a file.
+    pub fn from_path(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+        Self::from_toml_str(&path.display().to_string(), &text)
+    }
+
+    /// Checks the values, naming the first bad field.
+    pub fn validate(&self, file: &str) -> Result<()> {
+        let bad = |field: &str, reason: String| {
+            Err(Error::Spec {
+                file: file.into(),
+                field: field.into(),
+                reason,
+            })
+        };
+        let positive = |field: &str, v: Option<f64>, lo: f64, hi: f64| -> Result<()> {
+            match v {
+                Some(x) if !(x.is_finite() && x >= lo && x <= hi) => bad(
+                    field,
+                    format!("{x} is outside the valid range [{lo}, {hi}]"),
+                ),
+                _ => Ok(()),
+            }
+        };
+        if self.performance.is_some() && self.class.is_none() {
+            return bad("performance", "needs `class` as well".into());
+        }
+        let e = &self.engine;
+        let sources = [e.catalog.is_some(), e.design.is_some(), e.map_csv.is_some()];
+        if sources.iter().filter(|s| **s).count() != 1 {
+            return bad(
+                "engine",
+                "give exactly one of `catalog`, `design` or `map_csv`".into(),
+            );
+        }
+        positive("engine.power_kw", e.power_kw, 10.0, 1000.0)?;
+        positive("engine.mass_kg", e.mass_kg, 20.0, 2000.0)?;
+        if let Some(d) = &e.design {
+            d.validate().map_err(|err| Error::Spec {
+                file: file.into(),
+                field: "engine.design".into(),
+                reason: err.to_string(),
+            })?;
+        }
+        let t = &self.transmission;
+        if t.catalog.is_some() == t.kind.is_some() {
+            return bad(
+                "transmission",
+                "give either `catalog` or `kind` (with `ratios`)".into(),
+            );
+        }
+        if let Some(k) = &t.kind {
+            if !["automatic", "dct", "manual", "cvt"].contains(&k.as_str()) {
+                return bad(
+                    "transmission.kind",
+                    format!("`{k}` is not one of automatic, dct, manual, cvt"),
+                );
+            }
+            if t.ratios.is_none() {
+                return bad("transmission.ratios", "required with `kind`".into());
+            }
+        }
+        if let Some(l) = &t.level {
+            if !["au", "au+", "au++", "cvt", "cvt+"].contains(&l.as_str()) {
+                return bad(
+                    "transmission.level",
+                    format!("`{l}` is not one of au, au+, au++, cvt, cvt+"),
+                );
+            }
+        }
+        if let Some(r) = &t.ratios {
+            if let Some((i, x)) = r
+                .iter()
+                .enumerate()
+                .find(|(_, x)| !(x.is_finite() && **x > 0.1 && **x < 20.0))
+            {
+                return bad(
+                    &format!("transmission.ratios[{i}]"),
+                    format!("{x} is outside (0.1, 20)"),
+                );
+            }
+        }
+        positive("transmission.final_drive", t.final_drive, 1.0, 10.0)?;
+        positive("transmission.mass_kg", t.mass_kg, 0.0, 1000.0)?;
+        positive(
+            "transmission.final_drive_mass_kg",
+            t.final_drive_mass_kg,
+            0.0,
+            500.0,
+        )?;
+        let b = &self.body;
+        for (f, v) in [
+            ("body.body_kg", b.body_kg),
+            ("body.chassis_kg", b.chassis_kg),
+            ("body.interior_kg", b.interior_kg),
+            ("body.safety_kg", b.safety_kg),
+            ("body.thermal_kg", b.thermal_kg),
+            ("body.brakes_kg", b.brakes_kg),
+            ("body.steering_kg", b.steering_kg),
+            ("body.electrical_kg", b.electrical_kg),
+            ("body.test_load_kg", b.test_load_kg),
+        ] {
+            positive(f, v, 0.0, 5000.0)?;
+        }
+        positive("body.other_kg", b.other_kg, -2000.0, 5000.0)?;
+        let r = &self.road_load;
+        positive("road_load.cd", r.cd, 0.05, 1.5)?;
+        positive("road_load.frontal_area_m2", r.frontal_area_m2, 0.5, 10.0)?;
+        positive("road_load.rr_c1", r.rr_c1, 0.0, 0.05)?;
+        positive("road_load.rr_c2_s_per_m", r.rr_c2_s_per_m, 0.0, 0.01)?;
+        let coast = [r.a_lbf, r.b_lbf_per_mph, r.c_lbf_per_mph2, r.etw_lb];
+        let n_coast = coast.iter().filter(|c| c.is_some()).count();
+        if n_coast != 0 {
+            if n_coast != 4 {
+                return bad(
+                    "road_load",
+                    "coastdown input needs all of a_lbf, b_lbf_per_mph, c_lbf_per_mph2, etw_lb"
+                        .into(),
+                );
+            }
+            if r.cd.is_some()
+                || r.frontal_area_m2.is_some()
+                || r.rr_c1.is_some()
+                || r.rr_c2_s_per_m.is_some()
+            {
+                return bad(
+                    "road_load",
+                    "coastdown coefficients already hold drag and rolling resistance: do not give cd, frontal_area_m2 or rr_* with them".into(),
+                );
+            }
+            positive("road_load.a_lbf", r.a_lbf, 1.0, 500.0)?;
+            positive("road_load.b_lbf_per_mph", r.b_lbf_per_mph, -5.0, 10.0)?;
+            positive("road_load.c_lbf_per_mph2", r.c_lbf_per_mph2, 0.001, 1.0)?;
+            positive("road_load.etw_lb", r.etw_lb, 1000.0, 20000.0)?;
+        } else if self.class.is_none() && (r.cd.is_none() || r.frontal_area_m2.is_none()) {
+            return bad(
+                "road_load",
+                "give cd and frontal_area_m2, the coastdown coefficients, or a `class`".into(),
+            );
+        }
+        positive("wheel.radius_m", self.wheel.radius_m, 0.15, 0.8)?;
+        positive("wheel.inertia_kgm2", self.wheel.inertia_kgm2, 0.0, 50.0)?;
+        positive(
+            "accessories.power_w",
+            self.accessories.power_w,
+            0.0,
+            10000.0,
+        )?;
+        positive(
+            "targets.zero_to_sixty_s",
+            self.targets.zero_to_sixty_s,
+            2.0,
+            40.0,
+        )?;
+        positive(
+            "targets.fifty_to_eighty_s",
+            self.targets.fifty_to_eighty_s,
+            2.0,
+            40.0,
+        )?;
+        if self.class.is_none() {
+            for (f, missing) in [
+                ("wheel.radius_m", self.wheel.radius_m.is_none()),
+                ("transmission.final_drive", t.final_drive.is_none()),
+            ] {
+                if missing {
+                    return bad(f, "required when no `class` gives a default".into());
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Turns a TOML error into a spec error naming the line and, where the parser says it, the field.
+fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> Error {
+    let line = e
+        .span()
+        .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+    let msg = e.message().to_string();
+    let field = msg
+        .split('`')
+        .nth(1)
+        .filter(|_| msg.starts_with("unknown field") || msg.starts_with("missing field"))
+        .unwrap_or("(syntax)")
+        .to_string();
+    Error::Spec {
+        file: file.into(),
+        field,
+        reason: match line {
+            Some(l) => format!("line {l}: {msg}"),
+            None => msg,
+        },
+    }
+}
