@@ -1,0 +1,487 @@
+//! Technology description of an engine (the generator's input), its validation and the calibrated
+//! presets of the report's Table 64.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+use super::FuelKind;
+
+const COMPONENT: &str = "engine_design";
+
+/// How fuel is injected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Injection {
+    /// Port fuel injection (PFI).
+    #[default]
+    Port,
+    /// Direct injection (GDI, SGDI; every diesel).
+    Direct,
+}
+
+/// Camshaft layout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Valvetrain {
+    /// Dual overhead camshafts: intake and exhaust cams phase independently.
+    #[default]
+    Dohc,
+    /// Single overhead camshaft: one phaser moves both cams, so the valve overlap is fixed
+    /// (report, eng5b). Its friction benefit is given separately by `friction_reduction_bar`.
+    Sohc,
+}
+
+/// When the intake valve closes, which sets the effective compression and the expansion ratio.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntakeClosing {
+    /// Conventional closing: compression and expansion ratio equal the geometric ratio.
+    #[default]
+    Otto,
+    /// Very late intake closing (NA Atkinson, eng22b/26/32-34): expansion over the full
+    /// geometric ratio, compression over a shorter stroke.
+    Atkinson,
+    /// Early or late intake closing on a boosted engine (Miller, eng23b/23c).
+    Miller,
+}
+
+/// Turbocharger (or supercharger) description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TurboDesign {
+    /// Maximum intake pressure ratio at full load (Table 64 "max boost level", e.g. 1.53).
+    pub max_boost_ratio: f64,
+    /// Electrically driven compressor assist (eng23c): full boost from a lower engine speed.
+    #[serde(default)]
+    pub e_charger: bool,
+}
+
+/// Cylinder deactivation description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeacDesign {
+    /// Cylinders that keep firing when deactivated (2 of 4 for eng04/eng19, 3 of 6 for eng46).
+    pub active_cylinders: u32,
+    /// Advanced deactivation (eng39/eng40): any number of cylinders from 1 to n-1 may fire and
+    /// the deactivated map is the best of them at each point.
+    #[serde(default)]
+    pub advanced: bool,
+}
+
+/// Everything the map generator needs to know about an engine. Units are named in the field
+/// names where they are not SI; the generator converts to SI.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EngineDesign {
+    /// Name given to the generated map (e.g. `eng01`).
+    pub name: String,
+    /// Fuel burned.
+    pub fuel: FuelKind,
+    /// Peak brake power the full-load curve is scaled to (kW).
+    pub peak_power_kw: f64,
+    /// Swept volume of all cylinders (L).
+    pub displacement_l: f64,
+    /// Number of cylinders.
+    pub cylinders: u32,
+    /// Stroke divided by bore; with displacement and cylinder count it sets the bore and the
+    /// mean piston speed used by the friction model. Default 1.0 (square engine).
+    #[serde(default = "default_stroke_to_bore")]
+    pub stroke_to_bore: f64,
+    /// Geometric compression ratio (the low ratio of a variable-compression engine).
+    pub compression_ratio: f64,
+    /// Variable compression ratio (eng26a): the high ratio. The map is the best of the two.
+    #[serde(default)]
+    pub compression_ratio_high: Option<f64>,
+    /// Port or direct injection.
+    #[serde(default)]
+    pub injection: Injection,
+    /// DOHC or SOHC.
+    #[serde(default)]
+    pub valvetrain: Valvetrain,
+    /// Variable valve timing (cam phasing).
+    #[serde(default)]
+    pub vvt: bool,
+    /// Variable intake valve lift.
+    #[serde(default)]
+    pub vvl: bool,
+    /// Otto, Atkinson or Miller valve timing.
+    #[serde(default)]
+    pub intake_closing: IntakeClosing,
+    /// Cooled external exhaust gas recirculation (eng14, eng23b, eng26a, eng33, eng37).
+    #[serde(default)]
+    pub cooled_egr: bool,
+    /// Turbocharger; `None` for a naturally aspirated engine.
+    #[serde(default)]
+    pub turbo: Option<TurboDesign>,
+    /// Cylinder deactivation; `None` when the engine has none.
+    #[serde(default)]
+    pub deac: Option<DeacDesign>,
+    /// Friction reduction subtracted from FMEP everywhere (bar); 0.1 is the report's level 1.
+    #[serde(default)]
+    pub friction_reduction_bar: f64,
+    /// Constant term of the Chen-Flynn friction correlation (bar), before any reduction. The
+    /// presets calibrate it so that the warm-idle fuel matches Table 66.
+    #[serde(default = "default_fmep_constant_bar")]
+    pub fmep_constant_bar: f64,
+    /// Warm idle speed (rpm); the IAV maps define idle at 650 rpm.
+    pub idle_speed_rpm: f64,
+    /// Highest speed of the map (rpm).
+    pub max_speed_rpm: f64,
+}
+
+fn default_stroke_to_bore() -> f64 {
+    1.0
+}
+
+fn default_fmep_constant_bar() -> f64 {
+    0.40
+}
+
+/// Names of the built-in presets, in the order of Table 64.
+pub const PRESET_NAMES: [&str; 19] = [
+    "eng01", "eng02", "eng03", "eng04", "eng12", "eng13", "eng14", "eng18", "eng19", "eng21",
+    "eng23b", "eng32", "eng33", "eng34", "eng36", "eng37", "eng38", "eng39", "eng40",
+];
+
+impl EngineDesign {
+    /// A calibrated design of the report's Table 64, or `None` for an unknown name (see
+    /// [`PRESET_NAMES`]). Where each value comes from is in `docs/engine-map-generator.md`.
+    pub fn preset(name: &str) -> Option<EngineDesign> {
+        let d = match name {
+            "eng01" => eng01(),
+            "eng02" => eng02(),
+            "eng03" => eng03(),
+            "eng04" => with_deac("eng04", eng03(), false),
+            "eng12" => eng12(),
+            "eng13" => eng13(),
+            "eng14" => EngineDesign {
+                name: "eng14".into(),
+                cooled_egr: true,
+                ..eng13()
+            },
+            "eng18" => eng18(),
+            "eng19" => EngineDesign {
+                peak_power_kw: 113.0,
+                ..with_deac("eng19", eng01(), false)
+            },
+            "eng21" => with_deac("eng21", eng18(), false),
+            "eng23b" => eng23b(),
+            "eng32" => eng32(),
+            "eng33" => EngineDesign {
+                name: "eng33".into(),
+                cooled_egr: true,
+                ..eng32()
+            },
+            "eng34" => with_deac("eng34", eng32(), false),
+            "eng36" => eng36(),
+            "eng37" => EngineDesign {
+                name: "eng37".into(),
+                cooled_egr: true,
+                ..eng36()
+            },
+            "eng38" => EngineDesign {
+                peak_power_kw: 113.0,
+                ..with_deac("eng38", eng36(), false)
+            },
+            "eng39" => EngineDesign {
+                peak_power_kw: 110.0,
+                ..with_deac("eng39", eng36(), true)
+            },
+            "eng40" => EngineDesign {
+                peak_power_kw: 110.0,
+                ..with_deac("eng40", eng18(), true)
+            },
+            _ => return None,
+        };
+        Some(d)
+    }
+
+    /// A copy whose `fmep_constant_bar` is set so that the warm-idle fuel (idle speed, zero brake
+    /// torque) equals `idle_fuel_kg_per_h`, e.g. a Table 66 figure. Bisection over 0.02..1.5 bar.
+    pub fn calibrated_to_idle_fuel(&self, idle_fuel_kg_per_h: f64) -> Result<EngineDesign> {
+        check_range("idle_fuel_kg_per_h", idle_fuel_kg_per_h, 0.01, 50.0)?;
+        let target = idle_fuel_kg_per_h / 3600.0;
+        let at = |c: f64| -> Result<f64> {
+            let d = EngineDesign {
+                fmep_constant_bar: c,
+                ..self.clone()
+            };
+            super::generate::idle_fuel_kgps(&d)
+        };
+        let (mut lo, mut hi) = (self.friction_reduction_bar + 0.02, 1.5);
+        if at(lo)? > target || at(hi)? < target {
+            return Err(Error::param(
+                COMPONENT,
+                "fmep_constant_bar",
+                format!("no friction constant in {lo:.2}..{hi} bar gives {idle_fuel_kg_per_h} kg/h at idle"),
+            ));
+        }
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if at(mid)? < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Ok(EngineDesign {
+            fmep_constant_bar: 0.5 * (lo + hi),
+            ..self.clone()
+        })
+    }
+
+    /// True for a turbocharged design.
+    pub fn is_turbo(&self) -> bool {
+        self.turbo.is_some()
+    }
+
+    /// Checks every field against its physical range.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field: &str, reason: String| Err(Error::param(COMPONENT, field, reason));
+        if self.name.trim().is_empty() {
+            return bad("name", "must not be empty".into());
+        }
+        check_range("peak_power_kw", self.peak_power_kw, 1.0, 2000.0)?;
+        check_range("displacement_l", self.displacement_l, 0.05, 20.0)?;
+        if !(1..=16).contains(&self.cylinders) {
+            return bad("cylinders", format!("{} is not in 1..=16", self.cylinders));
+        }
+        check_range("stroke_to_bore", self.stroke_to_bore, 0.6, 1.6)?;
+        let (cr_lo, cr_hi) = match self.fuel {
+            FuelKind::Gasoline => (6.0, 16.0),
+            FuelKind::Diesel => (12.0, 25.0),
+        };
+        check_range("compression_ratio", self.compression_ratio, cr_lo, cr_hi)?;
+        if let Some(hi) = self.compression_ratio_high {
+            check_range("compression_ratio_high", hi, cr_lo, cr_hi)?;
+            if hi <= self.compression_ratio {
+                return bad(
+                    "compression_ratio_high",
+                    format!(
+                        "{hi} must exceed compression_ratio {}",
+                        self.compression_ratio
+                    ),
+                );
+            }
+        }
+        if let Some(t) = &self.turbo {
+            check_range("turbo.max_boost_ratio", t.max_boost_ratio, 1.0, 4.0)?;
+        }
+        if let Some(d) = &self.deac {
+            if d.active_cylinders == 0 || d.active_cylinders >= self.cylinders {
+                return bad(
+                    "deac.active_cylinders",
+                    format!("{} must be in 1..{}", d.active_cylinders, self.cylinders),
+                );
+            }
+        }
+        check_range("fmep_constant_bar", self.fmep_constant_bar, 0.0, 2.0)?;
+        check_range(
+            "friction_reduction_bar",
+            self.friction_reduction_bar,
+            0.0,
+            0.5,
+        )?;
+        if self.friction_reduction_bar >= self.fmep_constant_bar {
+            return bad(
+                "friction_reduction_bar",
+                format!(
+                    "{} must be below fmep_constant_bar {}",
+                    self.friction_reduction_bar, self.fmep_constant_bar
+                ),
+            );
+        }
+        check_range("idle_speed_rpm", self.idle_speed_rpm, 400.0, 1500.0)?;
+        check_range("max_speed_rpm", self.max_speed_rpm, 2500.0, 10000.0)?;
+        if self.max_speed_rpm < self.idle_speed_rpm + 1500.0 {
+            return bad(
+                "max_speed_rpm",
+                format!("{} must be at least idle + 1500 rpm", self.max_speed_rpm),
+            );
+        }
+        if self.fuel == FuelKind::Diesel {
+            if self.intake_closing != IntakeClosing::Otto {
+                return bad(
+                    "intake_closing",
+                    "Atkinson/Miller timing is for gasoline".into(),
+                );
+            }
+            if self.injection != Injection::Direct {
+                return bad("injection", "a diesel is direct injected".into());
+            }
+            if self.compression_ratio_high.is_some() {
+                return bad(
+                    "compression_ratio_high",
+                    "VCR is modelled for gasoline".into(),
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+fn check_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(Error::param(
+            COMPONENT,
+            field,
+            format!("{v} is not in [{lo}, {hi}]"),
+        ))
+    }
+}
+
+/// `d` renamed, with two of its four cylinders deactivatable (or any number, `advanced`).
+fn with_deac(name: &str, d: EngineDesign, advanced: bool) -> EngineDesign {
+    EngineDesign {
+        name: name.into(),
+        deac: Some(DeacDesign {
+            active_cylinders: d.cylinders / 2,
+            advanced,
+        }),
+        ..d
+    }
+}
+
+/// eng01: 2.0 L NA PFI DOHC dual-VVT, CR 10.2 (Table 64, eng03 text), baseline of the NA family.
+fn eng01() -> EngineDesign {
+    EngineDesign {
+        name: "eng01".into(),
+        fuel: FuelKind::Gasoline,
+        peak_power_kw: 108.0,
+        displacement_l: 2.0,
+        cylinders: 4,
+        stroke_to_bore: 1.0,
+        compression_ratio: 10.2,
+        compression_ratio_high: None,
+        injection: Injection::Port,
+        valvetrain: Valvetrain::Dohc,
+        vvt: true,
+        vvl: false,
+        intake_closing: IntakeClosing::Otto,
+        cooled_egr: false,
+        turbo: None,
+        deac: None,
+        friction_reduction_bar: 0.0,
+        fmep_constant_bar: 0.416,
+        idle_speed_rpm: 650.0,
+        max_speed_rpm: 6500.0,
+    }
+}
+
+/// eng02: eng01 plus intake VVL.
+fn eng02() -> EngineDesign {
+    EngineDesign {
+        name: "eng02".into(),
+        vvl: true,
+        fmep_constant_bar: 0.449,
+        ..eng01()
+    }
+}
+
+/// eng03: eng02 with direct injection and CR raised from 10.2 to 11.0; 113 kW.
+fn eng03() -> EngineDesign {
+    EngineDesign {
+        name: "eng03".into(),
+        peak_power_kw: 113.0,
+        injection: Injection::Direct,
+        compression_ratio: 11.0,
+        fmep_constant_bar: 0.448,
+        ..eng02()
+    }
+}
+
+/// eng18: eng01 with direct injection (SGDI); CR 11 as the DI engines of the family.
+fn eng18() -> EngineDesign {
+    EngineDesign {
+        name: "eng18".into(),
+        peak_power_kw: 113.0,
+        injection: Injection::Direct,
+        compression_ratio: 11.0,
+        fmep_constant_bar: 0.503,
+        ..eng01()
+    }
+}
+
+/// eng12: 1.6 L turbo DI DOHC VVT VVL, boost 1.53, "18 bar" (Table 64).
+fn eng12() -> EngineDesign {
+    EngineDesign {
+        name: "eng12".into(),
+        peak_power_kw: 132.0,
+        displacement_l: 1.6,
+        compression_ratio: 10.0,
+        injection: Injection::Direct,
+        vvl: true,
+        turbo: Some(TurboDesign {
+            max_boost_ratio: 1.53,
+            e_charger: false,
+        }),
+        fmep_constant_bar: 0.150,
+        max_speed_rpm: 6000.0,
+        ..eng01()
+    }
+}
+
+/// eng13: eng12 downsized to 1.2 L, boost 2.04, "24 bar" (Table 64).
+fn eng13() -> EngineDesign {
+    EngineDesign {
+        name: "eng13".into(),
+        peak_power_kw: 133.0,
+        displacement_l: 1.2,
+        compression_ratio: 9.5,
+        turbo: Some(TurboDesign {
+            max_boost_ratio: 2.04,
+            e_charger: false,
+        }),
+        fmep_constant_bar: 0.275,
+        ..eng12()
+    }
+}
+
+/// eng23b: 2.0 L Miller, variable-geometry turbo, VVT, VVL, DI, cooled EGR, CR 12, 139 kW. The
+/// report gives no boost level; 1.8 is assumed.
+fn eng23b() -> EngineDesign {
+    EngineDesign {
+        name: "eng23b".into(),
+        peak_power_kw: 139.0,
+        displacement_l: 2.0,
+        compression_ratio: 12.0,
+        intake_closing: IntakeClosing::Miller,
+        cooled_egr: true,
+        turbo: Some(TurboDesign {
+            max_boost_ratio: 1.8,
+            e_charger: false,
+        }),
+        ..eng12()
+    }
+}
+
+/// eng32: 2.5 L NA Atkinson DOHC VVT DI, CR 13, 132 kW.
+fn eng32() -> EngineDesign {
+    EngineDesign {
+        name: "eng32".into(),
+        peak_power_kw: 132.0,
+        displacement_l: 2.5,
+        compression_ratio: 13.0,
+        intake_closing: IntakeClosing::Atkinson,
+        fmep_constant_bar: 0.160,
+        ..eng18()
+    }
+}
+
+/// eng36: 1.6 L turbo DOHC VVT DI, CR 10.5, boost 1.67, 144 kW (no VVL); eng12's friction.
+fn eng36() -> EngineDesign {
+    EngineDesign {
+        name: "eng36".into(),
+        peak_power_kw: 144.0,
+        compression_ratio: 10.5,
+        vvl: false,
+        turbo: Some(TurboDesign {
+            max_boost_ratio: 1.67,
+            e_charger: false,
+        }),
+        ..eng12()
+    }
+}

@@ -1,0 +1,328 @@
+//! Builds an [`EngineMap`] from an [`EngineDesign`]: speed and torque axes, the peak-power
+//! calibration of the full-load curve, the fuel grid by inverting BMEP(charge), and the
+//! cylinder-deactivation map.
+
+use std::f64::consts::PI;
+
+use crate::error::{Error, Result};
+use crate::units::rpm_to_radps;
+
+use super::design::EngineDesign;
+use super::physics::{Model, Point, SpeedTerms};
+use super::{peak_power_of, DeacMap, EngineMap};
+
+/// Speed-axis step above idle (rpm).
+const SPEED_STEP_RPM: f64 = 250.0;
+/// Lowest speed of the axis (rpm), below every idle speed so that Eq 6/7 near stall stay sane.
+const SPEED_FLOOR_RPM: f64 = 500.0;
+/// Number of intervals of the torque axis.
+const TORQUE_INTERVALS: usize = 40;
+/// Torque axis top as a multiple of peak torque.
+const TORQUE_HEADROOM: f64 = 1.1;
+/// Crank and flywheel inertia per litre of displacement (kg m² / L).
+pub(crate) const INERTIA_PER_LITRE: f64 = 0.07;
+/// Range of the volumetric-efficiency scale the peak-power calibration may use.
+const VE_SCALE_RANGE: (f64, f64) = (0.6, 1.6);
+
+/// One way of running the engine: a compression-ratio variant (index into the models) with the
+/// fraction of cylinders firing.
+#[derive(Clone, Copy)]
+struct Mode {
+    model: usize,
+    frac: f64,
+}
+
+/// The speed axis (rpm): 500 rpm, idle, then every 250 rpm from the first multiple above
+/// idle + 100 rpm, ending exactly at the maximum speed.
+fn speed_axis_rpm(idle: f64, max: f64) -> Vec<f64> {
+    let mut v = vec![SPEED_FLOOR_RPM.min(idle - 100.0), idle];
+    let mut n = ((idle + 100.0) / SPEED_STEP_RPM).ceil() * SPEED_STEP_RPM;
+    while n < max - 0.5 * SPEED_STEP_RPM {
+        v.push(n);
+        n += SPEED_STEP_RPM;
+    }
+    v.push(max);
+    v
+}
+
+/// Torque (N m) of a BMEP (bar) on displacement `vd` (m³), four-stroke: T = BMEP Vd / (4π).
+fn torque_of(bmep_bar: f64, vd: f64) -> f64 {
+    bmep_bar * 1e5 * vd / (4.0 * PI)
+}
+
+/// Full-load BMEP (bar) at one speed: the best of the compression-ratio variants.
+fn wot_bmep(models: &[Model], n_rpm: f64) -> f64 {
+    models
+        .iter()
+        .map(|m| {
+            let st = m.speed_terms(n_rpm);
+            m.eval(&st, st.x_wot, 1.0).bmep
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Sets the volumetric-efficiency scale of every model so the full-load curve's peak power is
+/// `target_w`; bisection, since peak power grows with breathing.
+fn calibrate_breathing(
+    models: &mut [Model],
+    speeds: &[f64],
+    vd: f64,
+    target_w: f64,
+) -> Result<f64> {
+    let w: Vec<f64> = speeds.iter().map(|&n| rpm_to_radps(n)).collect();
+    let power_at = |models: &mut [Model], s: f64| {
+        for m in models.iter_mut() {
+            m.ve_scale = s;
+        }
+        let t: Vec<f64> = speeds
+            .iter()
+            .map(|&n| torque_of(wot_bmep(models, n), vd))
+            .collect();
+        peak_power_of(&w, &t)
+    };
+    let (mut lo, mut hi) = VE_SCALE_RANGE;
+    let (p_lo, p_hi) = (power_at(models, lo), power_at(models, hi));
+    if !(p_lo..=p_hi).contains(&target_w) {
+        return Err(Error::param(
+            "engine_design",
+            "peak_power_kw",
+            format!(
+                "{:.1} kW is outside what this displacement and technology can make \
+                 ({:.1}..{:.1} kW for breathing scales {lo}..{hi})",
+                target_w / 1e3,
+                p_lo / 1e3,
+                p_hi / 1e3
+            ),
+        ));
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if power_at(models, mid) < target_w {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let s = 0.5 * (lo + hi);
+    power_at(models, s);
+    Ok(s)
+}
+
+/// Charge ratio at which `mode` makes `target` BMEP (bar), within (0, x_hi]; Illinois
+/// regula falsi on the increasing function BMEP(x).
+fn solve_charge(model: &Model, frac: f64, st: &SpeedTerms, target: f64, x_hi: f64) -> f64 {
+    let f = |x: f64| model.eval(st, x, frac).bmep - target;
+    let (mut a, mut b) = (1e-4, x_hi);
+    let (mut fa, mut fb) = (f(a), f(b));
+    if fa >= 0.0 {
+        return a;
+    }
+    if fb <= 0.0 {
+        return b;
+    }
+    let mut side = 0;
+    for _ in 0..100 {
+        let c = (a * fb - b * fa) / (fb - fa);
+        let fc = f(c);
+        if fc.abs() < 1e-10 || (b - a) < 1e-12 {
+            return c;
+        }
+        if fc * fb > 0.0 {
+            b = c;
+            fb = fc;
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        } else {
+            a = c;
+            fa = fc;
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// Fuel MEP (bar) for `target` BMEP over a set of modes, each limited to its full-load charge:
+/// the least fuel among the modes that can make the target; above every limit, the mode with the
+/// highest limit continued linearly with its slope at full load.
+fn fuel_mep_for(models: &[Model], modes: &[Mode], sts: &[SpeedTerms], target: f64) -> f64 {
+    let mut best = f64::INFINITY;
+    let mut top: Option<(Mode, Point)> = None;
+    for &mode in modes {
+        let (m, st) = (&models[mode.model], &sts[mode.model]);
+        let full = m.eval(st, st.x_wot, mode.frac);
+        if target <= full.bmep {
+            let x = solve_charge(m, mode.frac, st, target, st.x_wot);
+            best = best.min(m.eval(st, x, mode.frac).fuel_mep);
+        } else if top.is_none_or(|(_, p)| full.bmep > p.bmep) {
+            top = Some((mode, full));
+        }
+    }
+    let Some((mode, full)) = top.filter(|_| !best.is_finite()) else {
+        return best;
+    };
+    let (m, st) = (&models[mode.model], &sts[mode.model]);
+    let below = m.eval(st, st.x_wot * 0.99, mode.frac);
+    let slope = ((full.fuel_mep - below.fuel_mep) / (full.bmep - below.bmep)).max(1.0);
+    full.fuel_mep + slope * (target - full.bmep)
+}
+
+/// Fuel rate (kg/s) of a fuel MEP (bar) at `n_rpm`: q Vd (n/120) / LHV.
+fn fuel_rate(q_bar: f64, vd: f64, n_rpm: f64, lhv: f64) -> f64 {
+    q_bar * 1e5 * vd * n_rpm / 120.0 / lhv
+}
+
+/// Volumetric-efficiency scale that the peak-power calibration gives a design.
+pub(crate) fn breathing_scale(d: &EngineDesign) -> Result<f64> {
+    d.validate()?;
+    let mut models = vec![Model::new(d, d.compression_ratio)];
+    if let Some(hi) = d.compression_ratio_high {
+        models.push(Model::new(d, hi));
+    }
+    let speeds = speed_axis_rpm(d.idle_speed_rpm, d.max_speed_rpm);
+    calibrate_breathing(
+        &mut models,
+        &speeds,
+        d.displacement_l * 1e-3,
+        d.peak_power_kw * 1e3,
+    )
+}
+
+/// Warm-idle fuel rate (kg/s) of a design at idle speed and zero brake torque, without building
+/// the whole map (used to calibrate the friction constant).
+pub(crate) fn idle_fuel_kgps(d: &EngineDesign) -> Result<f64> {
+    d.validate()?;
+    let vd = d.displacement_l * 1e-3;
+    let mut models = vec![Model::new(d, d.compression_ratio)];
+    if let Some(hi) = d.compression_ratio_high {
+        models.push(Model::new(d, hi));
+    }
+    let speeds = speed_axis_rpm(d.idle_speed_rpm, d.max_speed_rpm);
+    calibrate_breathing(&mut models, &speeds, vd, d.peak_power_kw * 1e3)?;
+    let sts: Vec<SpeedTerms> = models
+        .iter()
+        .map(|m| m.speed_terms(d.idle_speed_rpm))
+        .collect();
+    let all: Vec<Mode> = (0..models.len())
+        .map(|model| Mode { model, frac: 1.0 })
+        .collect();
+    let q = fuel_mep_for(&models, &all, &sts, 0.0);
+    Ok(fuel_rate(q, vd, d.idle_speed_rpm, d.fuel.lhv_j_per_kg()))
+}
+
+/// Generates the whole map of a design (see the module docs and docs/engine-map-generator.md).
+pub(crate) fn generate(d: &EngineDesign) -> Result<EngineMap> {
+    d.validate()?;
+    let vd = d.displacement_l * 1e-3;
+    let lhv = d.fuel.lhv_j_per_kg();
+    let mut models = vec![Model::new(d, d.compression_ratio)];
+    if let Some(hi) = d.compression_ratio_high {
+        models.push(Model::new(d, hi));
+    }
+    let speeds = speed_axis_rpm(d.idle_speed_rpm, d.max_speed_rpm);
+    calibrate_breathing(&mut models, &speeds, vd, d.peak_power_kw * 1e3)?;
+
+    let terms: Vec<Vec<SpeedTerms>> = speeds
+        .iter()
+        .map(|&n| models.iter().map(|m| m.speed_terms(n)).collect())
+        .collect();
+    let all: Vec<Mode> = (0..models.len())
+        .map(|model| Mode { model, frac: 1.0 })
+        .collect();
+
+    let mut wot = Vec::with_capacity(speeds.len());
+    let mut na = Vec::with_capacity(speeds.len());
+    let mut ctt = Vec::with_capacity(speeds.len());
+    for (sts, &n) in terms.iter().zip(&speeds) {
+        let w = torque_of(wot_bmep(&models, n), vd).max(0.0);
+        let na_bmep = models
+            .iter()
+            .zip(sts)
+            .map(|(m, st)| m.eval(st, st.x_na.min(st.x_wot), 1.0).bmep)
+            .fold(f64::NEG_INFINITY, f64::max);
+        wot.push(w);
+        na.push(torque_of(na_bmep, vd).clamp(0.0, w));
+        ctt.push(torque_of(models[0].closed_throttle_bmep(&sts[0]), vd).min(-1e-3));
+    }
+    let t_top = TORQUE_HEADROOM * wot.iter().cloned().fold(0.0, f64::max);
+    let torque: Vec<f64> = (0..=TORQUE_INTERVALS)
+        .map(|j| t_top * j as f64 / TORQUE_INTERVALS as f64)
+        .collect();
+    let to_bmep = |t: f64| t * 4.0 * PI / (1e5 * vd);
+
+    let grid = |modes: &[Mode]| -> Vec<f64> {
+        let mut out = Vec::with_capacity(speeds.len() * torque.len());
+        for (sts, &n) in terms.iter().zip(&speeds) {
+            for &t in &torque {
+                out.push(fuel_rate(
+                    fuel_mep_for(&models, modes, sts, to_bmep(t)),
+                    vd,
+                    n,
+                    lhv,
+                ));
+            }
+        }
+        out
+    };
+    let fuel = grid(&all);
+    let idle_fuel = fuel[torque.len()];
+
+    let deac = d.deac.as_ref().map(|dd| {
+        let n_cyl = f64::from(d.cylinders);
+        let counts: Vec<u32> = if dd.advanced {
+            (1..d.cylinders).collect()
+        } else {
+            vec![dd.active_cylinders]
+        };
+        let largest = *counts.last().unwrap_or(&dd.active_cylinders);
+        let modes: Vec<Mode> = counts
+            .iter()
+            .flat_map(|&k| {
+                (0..models.len()).map(move |model| Mode {
+                    model,
+                    frac: f64::from(k) / n_cyl,
+                })
+            })
+            .collect();
+        let limit: Vec<f64> = terms
+            .iter()
+            .map(|sts| {
+                let frac = f64::from(largest) / n_cyl;
+                let b = models
+                    .iter()
+                    .zip(sts)
+                    .map(|(m, st)| m.eval(st, st.x_wot, frac).bmep)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                torque_of(b, vd).max(0.0)
+            })
+            .collect();
+        DeacMap {
+            active_cylinders: largest,
+            max_torque_nm: limit,
+            fuel_kgps: grid(&modes),
+        }
+    });
+
+    Ok(EngineMap {
+        name: d.name.clone(),
+        fuel: d.fuel,
+        displacement_m3: vd,
+        cylinders: d.cylinders,
+        turbo: d.is_turbo(),
+        speed_radps: speeds.iter().map(|&n| rpm_to_radps(n)).collect(),
+        torque_nm: torque,
+        fuel_kgps: fuel,
+        wot_torque_nm: wot,
+        na_torque_nm: na,
+        ctt_torque_nm: ctt,
+        idle_speed_radps: rpm_to_radps(d.idle_speed_rpm),
+        max_speed_radps: rpm_to_radps(d.max_speed_rpm),
+        idle_fuel_kgps: idle_fuel,
+        inertia_kgm2: INERTIA_PER_LITRE * d.displacement_l,
+        deac,
+    })
+}
