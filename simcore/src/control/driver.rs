@@ -52,6 +52,10 @@ impl Driver {
         } else if v_now == 0.0 {
             st.error_integral_m = 0.0;
         }
+        if v_now <= 0.0 && v_ahead <= 0.0 {
+            // The trace stands still: stop now and hold (the brakes take the remainder).
+            return -v / dt;
+        }
         (v_ahead - v) / self.lookahead_s + self.ki_per_s2 * st.error_integral_m
     }
 }

@@ -9,10 +9,10 @@
 //!    └──────────────── shift duration elapsed ───────────────────────────── Shifting{from,to}
 //! ```
 //!
-//! An upshift is refused if it would pull the engine under idle, a downshift if it would push it over
+//! No upshift is made while braking. An upshift is refused if it would pull the engine under idle, a downshift if it would push it over
 //! its maximum speed (Figure 51). Ten-speed boxes skip gears 2 and 4 on light-pedal upshifts
 //! (1→3→5, report "Gear Skip-Shifting Strategy", Tables 3-4), and every box may skip several gears on
-//! a downshift when the map asks for it (kick-down).
+//! a full-pedal downshift (kick-down).
 
 use crate::control::shift_map::ShiftMap;
 
@@ -76,6 +76,8 @@ pub struct ShiftInputs {
     pub max_radps: f64,
     /// Shift duration (s).
     pub shift_duration_s: f64,
+    /// The driver is braking: no upshift then (an upshift under braking would only be undone).
+    pub braking: bool,
 }
 
 /// The shift controller (parameters; state is kept by the caller).
@@ -96,15 +98,19 @@ impl ShiftController {
         let n = self.ratios.len();
         let fits_up = |t: usize| self.ratios[t - 1] * inp.w_per_ratio >= inp.idle_radps;
         let fits_down = |t: usize| self.ratios[t - 1] * inp.w_per_ratio <= inp.max_radps;
-        // Downshift, possibly several gears (kick-down).
+        // Downshift: one gear, or several at a full-pedal kick-down.
+        let kickdown = inp.pedal >= self.map.pedal_perf;
         let mut d = g;
         while d > 1 && inp.v < self.map.down_speed(d - 1, inp.pedal) && fits_down(d - 1) {
             d -= 1;
+            if !kickdown {
+                break;
+            }
         }
         if d < g {
             return d;
         }
-        if g < n && inp.v > self.map.up_speed(g, inp.pedal) && fits_up(g + 1) {
+        if g < n && !inp.braking && inp.v > self.map.up_speed(g, inp.pedal) && fits_up(g + 1) {
             let light = inp.pedal < self.params.immediate_pedal;
             if self.params.skip_shift && light && (g == 1 || g == 3) && g + 2 <= n {
                 // 1→3 and 3→5: wait until the upshift out of the skipped gear is also due.

@@ -7,7 +7,10 @@
 //!
 //! Economical engine shift speeds come from the four extreme points of the report:
 //! `ω(2→1) = ω_idle + ω_margin`, `ω(1→2) = ω_idle·(k1/k2)·(1+ε)`, `ω(N−1→N)` = the engine's
-//! best-efficiency speed, `ω(N→N−1) = ω(N−1→N) − ω_Δ`; the others are interpolated linearly (Eq 29,
+//! best-efficiency speed, `ω(N→N−1) = ω(N−1→N) − ω_Δ`. The report does not say at which load
+//! "best efficiency" is meant; taken at the engine's peak-efficiency point it would hold the top gear
+//! back to about 80 mph, so we take the speed of lowest fuel for 20 % of peak power, the load of
+//! light-pedal driving on the two-cycle procedure, on the engine's own map; the others are interpolated linearly (Eq 29,
 //! and likewise for downshifts), lifted where needed so that every upshift lands above the lugging
 //! speed and the anti-hunting condition Eq 30 holds, and converted to vehicle speed with Eq 31.
 //! Performance upshift speeds are where the full-load wheel force in gear k falls under gear k+1
@@ -26,28 +29,34 @@ pub struct ShiftMapParams {
     pub epsilon_ud: f64,
     /// ω_Δ between the top-gear up- and downshift (rad/s); report ≈ 1000 rpm.
     pub omega_delta_radps: f64,
-    /// Pedal below which the economical speeds apply (Figure 49, a_eco).
+    /// Pedal below which the economical upshift speeds apply (Figure 49, a_eco^up).
     pub pedal_eco: f64,
+    /// Pedal below which the economical downshift speeds apply (Figure 49, a_eco^dn).
+    pub pedal_eco_down: f64,
     /// Pedal above which the performance speeds apply (Figure 49, a_perf).
     pub pedal_perf: f64,
     /// α_pf,ec: performance hysteresis (up − down) relative to the economical one.
     pub alpha_perf_eco: f64,
     /// Fraction of the maximum engine speed used when full-load curves never cross.
     pub max_speed_fraction: f64,
+    /// Power (fraction of peak) at which the "best efficiency" speed of ω(N−1→N) is taken.
+    pub light_load_power_fraction: f64,
 }
 
 impl Default for ShiftMapParams {
     /// ω_margin 75 rpm and ε_ud 0.075 (mid-range of the report), ω_Δ 1000 rpm, a_eco 0.3,
-    /// a_perf 0.9, α 1.0, 96 % of maximum speed.
+    /// a_perf 0.9, α 1.0, 96 % of maximum speed, best efficiency taken at 20 % of peak power.
     fn default() -> Self {
         Self {
             omega_margin_radps: rpm_to_radps(75.0),
             epsilon_ud: 0.075,
             omega_delta_radps: rpm_to_radps(1000.0),
             pedal_eco: 0.3,
-            pedal_perf: 0.9,
+            pedal_eco_down: 0.8,
+            pedal_perf: 0.95,
             alpha_perf_eco: 1.0,
             max_speed_fraction: 0.96,
+            light_load_power_fraction: 0.2,
         }
     }
 }
@@ -70,8 +79,10 @@ pub struct GearPairSpeeds {
 pub struct ShiftMap {
     /// One entry per gear pair: `pairs[i-1]` is the pair (i, i+1).
     pub pairs: Vec<GearPairSpeeds>,
-    /// Pedal break points.
+    /// Pedal break point of the economical upshift curves.
     pub pedal_eco: f64,
+    /// Pedal break point of the economical downshift curves.
+    pub pedal_eco_down: f64,
     /// Pedal break point of the performance curves.
     pub pedal_perf: f64,
     /// Engine shift speeds (rad/s) before conversion, for reporting: (up, down) per pair.
@@ -99,6 +110,7 @@ impl ShiftMap {
             return Ok(Self {
                 pairs: Vec::new(),
                 pedal_eco: p.pedal_eco,
+                pedal_eco_down: p.pedal_eco_down,
                 pedal_perf: p.pedal_perf,
                 engine_speeds_radps: Vec::new(),
             });
@@ -110,7 +122,8 @@ impl ShiftMap {
         // The four extreme economical points.
         let dn_lowest = idle + p.omega_margin_radps; // ω(2→1), engine speed in gear 2
         let up_lowest = idle * k[0] / k[1] * (1.0 + eps); // ω(1→2), engine speed in gear 1
-        let up_highest = engine.best_efficiency_speed().clamp(up_lowest, w_max); // ω(N−1→N)
+        let up_highest =
+            light_load_best_speed(engine, p.light_load_power_fraction).clamp(up_lowest, w_max); // ω(N−1→N)
         let dn_highest = (up_highest - p.omega_delta_radps).max(dn_lowest); // ω(N→N−1)
         let mut up = vec![0.0; n - 1];
         let mut dn = vec![0.0; n - 1];
@@ -169,19 +182,20 @@ impl ShiftMap {
         Ok(Self {
             pairs,
             pedal_eco: p.pedal_eco,
+            pedal_eco_down: p.pedal_eco_down,
             pedal_perf: p.pedal_perf,
             engine_speeds_radps: up.into_iter().zip(dn).collect(),
         })
     }
 
     #[inline]
-    fn blend(&self, pedal: f64, eco: f64, perf: f64) -> f64 {
-        if pedal <= self.pedal_eco {
+    fn blend(&self, pedal: f64, a_eco: f64, eco: f64, perf: f64) -> f64 {
+        if pedal <= a_eco {
             eco
         } else if pedal >= self.pedal_perf {
             perf
         } else {
-            let f = (pedal - self.pedal_eco) / (self.pedal_perf - self.pedal_eco);
+            let f = (pedal - a_eco) / (self.pedal_perf - a_eco);
             eco + f * (perf - eco)
         }
     }
@@ -190,14 +204,14 @@ impl ShiftMap {
     #[inline]
     pub fn up_speed(&self, g: usize, pedal: f64) -> f64 {
         let p = &self.pairs[g - 1];
-        self.blend(pedal, p.up_eco_mps, p.up_perf_mps)
+        self.blend(pedal, self.pedal_eco, p.up_eco_mps, p.up_perf_mps)
     }
 
     /// Downshift speed (m/s) from gear `g+1` to `g` at pedal position `pedal`.
     #[inline]
     pub fn down_speed(&self, g: usize, pedal: f64) -> f64 {
         let p = &self.pairs[g - 1];
-        self.blend(pedal, p.down_eco_mps, p.down_perf_mps)
+        self.blend(pedal, self.pedal_eco_down, p.down_eco_mps, p.down_perf_mps)
     }
 
     /// Number of gears the map covers.
@@ -226,4 +240,23 @@ fn performance_upshift_speed(engine: &Engine, dl: Driveline<'_>, i: usize, w_max
         }
     }
     v_end
+}
+
+/// Speed (rad/s) at which the engine makes `fraction` of its peak power with the least fuel.
+fn light_load_best_speed(engine: &Engine, fraction: f64) -> f64 {
+    let p = engine.peak_power_w * fraction;
+    let (lo, hi) = (engine.idle_speed_radps, engine.max_speed_radps);
+    let mut best = (f64::INFINITY, engine.best_efficiency_speed());
+    for i in 0..=400 {
+        let w = lo + (hi - lo) * i as f64 / 400.0;
+        let t = p / w;
+        if t > engine.wot_torque(w) {
+            continue;
+        }
+        let f = engine.fuel_rate(w, t, false);
+        if f < best.0 {
+            best = (f, w);
+        }
+    }
+    best.1
 }

@@ -197,6 +197,7 @@ impl Conventional {
                 idle_radps: idle,
                 max_radps: self.engine.max_speed_radps,
                 shift_duration_s: self.gearbox.shift.duration_s,
+                braking: st.brake_time_s > 0.0,
             };
             let from = st.gear;
             let (g, started) = self.shift.step(&mut st.shift, st.gear, &inp, dt);
@@ -287,14 +288,6 @@ impl Conventional {
         if t_e > 0.0 {
             t_e *= torque_factor;
         }
-        let f_brake = if braking && t_req < t_min {
-            let t_short = (t_min - t_acc) - t_in_req; // input torque the brakes must supply
-            (t_short * k_tot * tr / ETA_ESTIMATE / r).max(0.0)
-        } else {
-            0.0
-        };
-        let f_brake = f_brake.min(body.wheel.max_brake_torque_nm / r);
-
         let c = Ctx {
             v,
             dt,
@@ -303,7 +296,9 @@ impl Conventional {
             f_drag,
             f_roll,
             f_grade,
-            f_brake,
+            f_dem,
+            braking,
+            f_brake_max: body.wheel.max_brake_torque_nm / r,
             gear: st.gear,
             k_g,
             t_acc,
@@ -328,7 +323,7 @@ impl Conventional {
                     .clamp(self.engine.ctt_torque(w_e), t_avail.max(0.0));
                 let w_n = w_e + (t_e - t_acc) * dt / j_e;
                 let cc = Ctx {
-                    f_brake: 0.0,
+                    braking: false,
                     f_drag: 0.0,
                     f_roll: 0.0,
                     f_grade: 0.0,
@@ -385,18 +380,21 @@ impl Conventional {
         };
 
         st.w_e = w_next;
+        // The accelerator pedal as the maps read it: the share of the steady full-load torque.
         st.pedal = if full {
             1.0
         } else {
-            self.engine.command_for_torque(w_e, t_e, &st.eng)
+            (t_e.max(0.0) / self.engine.wot_torque(w_e).max(1.0)).min(1.0)
         };
-        if t_e <= 0.0 {
-            st.pedal = 0.0;
-        }
         out.engine_speed_radps = w_next;
         out.engine_torque_nm = t_e;
         out.accel_pedal = st.pedal;
-        out.brake_pedal = (f_brake * r / body.wheel.max_brake_torque_nm).min(1.0);
+        out.brake_pedal = if out.brake_j > 0.0 && out.v_next + v > 0.0 {
+            (out.brake_j / (0.5 * (v + out.v_next) * dt) * r / body.wheel.max_brake_torque_nm)
+                .min(1.0)
+        } else {
+            0.0
+        };
         out.gear = st.gear;
         out.ratio = k_g;
         out.locked = st.locked;

@@ -29,8 +29,13 @@ pub(crate) struct Ctx {
     pub f_roll: f64,
     /// Grade force (N).
     pub f_grade: f64,
-    /// Friction-brake force requested (N).
-    pub f_brake: f64,
+    /// Wheel force the controller asks for (N); with `braking`, the brakes take whatever the
+    /// powertrain delivers above it.
+    pub f_dem: f64,
+    /// The driver is braking.
+    pub braking: bool,
+    /// Largest brake force (N).
+    pub f_brake_max: f64,
     /// Gear (1-based).
     pub gear: usize,
     /// Gearbox ratio.
@@ -43,6 +48,16 @@ impl Ctx {
     #[inline]
     fn f_res(&self) -> f64 {
         self.f_drag + self.f_roll + self.f_grade
+    }
+
+    /// Brake force (N) that brings the drive force `f_drive` down to the demand.
+    #[inline]
+    fn brake_for(&self, f_drive: f64) -> f64 {
+        if self.braking {
+            (f_drive - self.f_dem).clamp(0.0, self.f_brake_max)
+        } else {
+            0.0
+        }
     }
 }
 
@@ -74,7 +89,8 @@ fn driveline(gb: &Gearbox, fd: &FinalDrive, c: &Ctx, w_in: f64, t_in: f64) -> (f
 
 #[inline]
 fn next_speed(c: &Ctx, m_eff: f64, t_axle: f64) -> f64 {
-    let v_next = c.v + c.dt * (t_axle / c.r - c.f_brake - c.f_res()) / m_eff;
+    let f_brake = c.brake_for(t_axle / c.r);
+    let v_next = c.v + c.dt * (t_axle / c.r - f_brake - c.f_res()) / m_eff;
     if v_next > 0.0 {
         v_next
     } else {
@@ -103,8 +119,10 @@ pub(crate) fn rigid(
     // Axle torque is t0 − k_tot·J·(w_next − w_e)/dt with w_next = α·k_tot·v_next/r + (1−α)·w_e:
     // linear in v_next, solved in closed form.
     let a = c.m_w / c.dt + j_es * alpha * k_tot * k_tot / (c.r * c.r * c.dt);
+    // With the demand's own equivalent mass, the brake force that meets the demand is t0/r − f_dem.
+    let f_brake = c.brake_for(t0 / c.r);
     let b = c.m_w * c.v / c.dt + t0 / c.r + j_es * alpha * k_tot * w_e / (c.r * c.dt)
-        - c.f_brake
+        - f_brake
         - c.f_res();
     let v_next = (b / a).max(0.0);
     let w_next = alpha * k_tot * v_next / c.r + (1.0 - alpha) * w_e;

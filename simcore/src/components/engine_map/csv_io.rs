@@ -46,6 +46,9 @@ struct Meta {
     deac_active_cylinders: Option<u32>,
 }
 
+/// Position of each known column in a file's fields (`None` when absent).
+type ColumnIndex = [Option<usize>; COLUMNS.len()];
+
 /// One data row: its line and one value per known column (NaN where the column is absent).
 struct Row {
     line: usize,
@@ -123,7 +126,7 @@ fn parse_meta(file: &str, line: usize, body: &str, meta: &mut Meta) -> Result<()
 }
 
 /// Header: index of each known column in the file's fields.
-fn parse_header(file: &str, line: usize, text: &str) -> Result<[Option<usize>; COLUMNS.len()]> {
+fn parse_header(file: &str, line: usize, text: &str) -> Result<ColumnIndex> {
     let mut idx = [None; COLUMNS.len()];
     for (pos, name) in text.split(',').map(str::trim).enumerate() {
         let Some(c) = COLUMNS.iter().position(|k| *k == name) else {
@@ -153,13 +156,7 @@ fn parse_header(file: &str, line: usize, text: &str) -> Result<[Option<usize>; C
     Ok(idx)
 }
 
-fn parse_row(
-    file: &str,
-    line: usize,
-    text: &str,
-    idx: &[Option<usize>; COLUMNS.len()],
-    width: usize,
-) -> Result<Row> {
+fn parse_row(file: &str, line: usize, text: &str, idx: &ColumnIndex, width: usize) -> Result<Row> {
     let fields: Vec<&str> = text.split(',').map(str::trim).collect();
     if fields.len() != width {
         return Err(err(
@@ -216,7 +213,7 @@ fn parse_row(
 /// Parses a long-format map (see the module docs).
 pub(crate) fn parse(file: &str, text: &str) -> Result<EngineMap> {
     let mut meta = Meta::default();
-    let mut header: Option<(usize, [Option<usize>; COLUMNS.len()], usize)> = None;
+    let mut header: Option<(usize, ColumnIndex, usize)> = None;
     let mut rows = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
@@ -255,10 +252,22 @@ fn sorted_unique(mut v: Vec<f64>) -> Vec<f64> {
 fn build(
     file: &str,
     header_line: usize,
-    idx: &[Option<usize>; COLUMNS.len()],
+    idx: &ColumnIndex,
     meta: &Meta,
     mut rows: Vec<Row>,
 ) -> Result<EngineMap> {
+    let (speeds, torques) = sort_and_check_grid(file, header_line, &mut rows)?;
+    check_speed_rows(file, idx, &rows, &speeds, torques.len())?;
+    Ok(assemble(file, idx, meta, &rows, speeds, torques))
+}
+
+/// Sorts the rows `[speed][torque]` and checks the grid: at least 3 × 3, no duplicate point,
+/// rectangular. Returns the speed and torque axes.
+fn sort_and_check_grid(
+    file: &str,
+    header_line: usize,
+    rows: &mut [Row],
+) -> Result<(Vec<f64>, Vec<f64>)> {
     let speeds = sorted_unique(rows.iter().map(|r| r.v[SPEED]).collect());
     let torques = sorted_unique(rows.iter().map(|r| r.v[TORQUE]).collect());
     if speeds.len() < 3 || torques.len() < 3 {
@@ -290,7 +299,7 @@ fn build(
             ));
         }
     }
-    let (ns, nt) = (speeds.len(), torques.len());
+    let nt = torques.len();
     for &s in &speeds {
         let of_speed: Vec<&Row> = rows.iter().filter(|r| r.v[SPEED] == s).collect();
         if of_speed.len() != nt {
@@ -308,8 +317,19 @@ fn build(
             ));
         }
     }
-    // Rows are now sorted [speed][torque]: check fuel and per-speed columns.
-    for i in 0..ns {
+    Ok((speeds, torques))
+}
+
+/// Checks, speed by speed, that fuel does not fall with torque beyond noise and that per-speed
+/// columns hold one value per speed. `rows` are sorted `[speed][torque]`.
+fn check_speed_rows(
+    file: &str,
+    idx: &ColumnIndex,
+    rows: &[Row],
+    speeds: &[f64],
+    nt: usize,
+) -> Result<()> {
+    for i in 0..speeds.len() {
         let r = &rows[i * nt..(i + 1) * nt];
         for c in [FUEL, DEAC_FUEL] {
             if idx[c].is_none() {
@@ -348,6 +368,20 @@ fn build(
             return Err(err(file, r[0].line, "na_torque_nm exceeds wot_torque_nm"));
         }
     }
+    Ok(())
+}
+
+/// Builds the map from checked rows, filling absent columns and metadata with the documented
+/// defaults.
+fn assemble(
+    file: &str,
+    idx: &ColumnIndex,
+    meta: &Meta,
+    rows: &[Row],
+    speeds: Vec<f64>,
+    torques: Vec<f64>,
+) -> EngineMap {
+    let (ns, nt) = (speeds.len(), torques.len());
     let per_speed = |c: usize| -> Option<Vec<f64>> {
         idx[c].map(|_| (0..ns).map(|i| rows[i * nt].v[c]).collect())
     };
@@ -408,7 +442,7 @@ fn build(
         deac,
     };
     map.idle_fuel_kgps = map.fuel_at(map.idle_speed_radps, 0.0);
-    Ok(map)
+    map
 }
 
 /// Writes every field of the map, so that [`parse`] gives it back.
@@ -438,6 +472,7 @@ pub(crate) fn write(m: &EngineMap) -> String {
         }
     );
     let nt = m.torque_nm.len();
+    let at = |v: &[f64], k: usize| v.get(k).copied().unwrap_or(f64::NAN);
     for (i, &w) in m.speed_radps.iter().enumerate() {
         for (j, &t) in m.torque_nm.iter().enumerate() {
             let k = i * nt + j;
@@ -446,13 +481,18 @@ pub(crate) fn write(m: &EngineMap) -> String {
                 "{},{},{},{},{},{}",
                 radps_to_rpm(w),
                 t,
-                m.fuel_kgps[k] * 1e3,
-                m.wot_torque_nm[i],
-                m.ctt_torque_nm[i],
-                m.na_torque_nm[i]
+                at(&m.fuel_kgps, k) * 1e3,
+                at(&m.wot_torque_nm, i),
+                at(&m.ctt_torque_nm, i),
+                at(&m.na_torque_nm, i)
             );
             if let Some(d) = &m.deac {
-                let _ = write!(s, ",{},{}", d.max_torque_nm[i], d.fuel_kgps[k] * 1e3);
+                let _ = write!(
+                    s,
+                    ",{},{}",
+                    at(&d.max_torque_nm, i),
+                    at(&d.fuel_kgps, k) * 1e3
+                );
             }
             s.push('\n');
         }

@@ -231,6 +231,14 @@ impl EngineDesign {
         })
     }
 
+    /// The factor on volumetric efficiency that the generator needs for the full-load curve to
+    /// reach `peak_power_kw` (1.0 = the technology's nominal breathing). A value far from 1
+    /// says that power, displacement and boost do not fit together; `generate` refuses
+    /// anything outside 0.6..1.6.
+    pub fn breathing_scale(&self) -> Result<f64> {
+        super::generate::breathing_scale(self)
+    }
+
     /// True for a turbocharged design.
     pub fn is_turbo(&self) -> bool {
         self.turbo.is_some()

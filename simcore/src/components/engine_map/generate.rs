@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 use crate::error::{Error, Result};
 use crate::units::rpm_to_radps;
 
-use super::design::EngineDesign;
+use super::design::{DeacDesign, EngineDesign};
 use super::physics::{Model, Point, SpeedTerms};
 use super::{peak_power_of, DeacMap, EngineMap};
 
@@ -176,144 +176,163 @@ fn fuel_rate(q_bar: f64, vd: f64, n_rpm: f64, lhv: f64) -> f64 {
     q_bar * 1e5 * vd * n_rpm / 120.0 / lhv
 }
 
+/// A design resolved into calibrated models with their speed-dependent terms.
+struct Prepared {
+    /// One model per compression ratio (two for VCR).
+    models: Vec<Model>,
+    /// Speed axis (rpm).
+    speeds: Vec<f64>,
+    /// `terms[speed][model]`.
+    terms: Vec<Vec<SpeedTerms>>,
+    /// Displacement (m³) and fuel LHV (J/kg).
+    vd: f64,
+    lhv: f64,
+    /// Volumetric-efficiency scale found by the peak-power calibration.
+    scale: f64,
+}
+
+impl Prepared {
+    fn new(d: &EngineDesign) -> Result<Prepared> {
+        d.validate()?;
+        let vd = d.displacement_l * 1e-3;
+        let mut models = vec![Model::new(d, d.compression_ratio)];
+        if let Some(hi) = d.compression_ratio_high {
+            models.push(Model::new(d, hi));
+        }
+        let speeds = speed_axis_rpm(d.idle_speed_rpm, d.max_speed_rpm);
+        let scale = calibrate_breathing(&mut models, &speeds, vd, d.peak_power_kw * 1e3)?;
+        let terms = speeds
+            .iter()
+            .map(|&n| models.iter().map(|m| m.speed_terms(n)).collect())
+            .collect();
+        Ok(Prepared {
+            models,
+            speeds,
+            terms,
+            vd,
+            lhv: d.fuel.lhv_j_per_kg(),
+            scale,
+        })
+    }
+
+    /// Every compression-ratio variant with `frac` of the cylinders firing.
+    fn modes(&self, frac: f64) -> impl Iterator<Item = Mode> + '_ {
+        (0..self.models.len()).map(move |model| Mode { model, frac })
+    }
+
+    /// Full-load BMEP (bar) per speed with `frac` of the cylinders firing.
+    fn full_load_bmep(&self, frac: f64) -> Vec<f64> {
+        self.terms
+            .iter()
+            .map(|sts| {
+                self.models
+                    .iter()
+                    .zip(sts)
+                    .map(|(m, st)| m.eval(st, st.x_wot, frac).bmep)
+                    .fold(f64::NEG_INFINITY, f64::max)
+            })
+            .collect()
+    }
+
+    /// Full-load, naturally aspirated and closed-throttle torque per speed (N m).
+    fn curves(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let wot: Vec<f64> = self
+            .full_load_bmep(1.0)
+            .iter()
+            .map(|&b| torque_of(b, self.vd).max(0.0))
+            .collect();
+        let mut na = Vec::with_capacity(wot.len());
+        let mut ctt = Vec::with_capacity(wot.len());
+        for (sts, &w) in self.terms.iter().zip(&wot) {
+            let na_bmep = self
+                .models
+                .iter()
+                .zip(sts)
+                .map(|(m, st)| m.eval(st, st.x_na.min(st.x_wot), 1.0).bmep)
+                .fold(f64::NEG_INFINITY, f64::max);
+            na.push(torque_of(na_bmep, self.vd).clamp(0.0, w));
+            let motoring = self.models[0].closed_throttle_bmep(&sts[0]);
+            ctt.push(torque_of(motoring, self.vd).min(-1e-3));
+        }
+        (wot, na, ctt)
+    }
+
+    /// Fuel rate (kg/s) over `[speed][torque]` for the best of `modes`.
+    fn fuel_grid(&self, modes: &[Mode], torque: &[f64]) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.speeds.len() * torque.len());
+        for (sts, &n) in self.terms.iter().zip(&self.speeds) {
+            for &t in torque {
+                let bmep = t * 4.0 * PI / (1e5 * self.vd);
+                let q = fuel_mep_for(&self.models, modes, sts, bmep);
+                out.push(fuel_rate(q, self.vd, n, self.lhv));
+            }
+        }
+        out
+    }
+
+    /// Deactivated-cylinder map: one firing count, or every count 1..n-1 when advanced.
+    fn deac_map(&self, dd: &DeacDesign, cylinders: u32, torque: &[f64]) -> DeacMap {
+        let counts: Vec<u32> = if dd.advanced {
+            (1..cylinders).collect()
+        } else {
+            vec![dd.active_cylinders]
+        };
+        let largest = counts.last().copied().unwrap_or(dd.active_cylinders);
+        let n = f64::from(cylinders);
+        let modes: Vec<Mode> = counts
+            .iter()
+            .flat_map(|&k| self.modes(f64::from(k) / n))
+            .collect();
+        let max_torque_nm = self
+            .full_load_bmep(f64::from(largest) / n)
+            .iter()
+            .map(|&b| torque_of(b, self.vd).max(0.0))
+            .collect();
+        DeacMap {
+            active_cylinders: largest,
+            max_torque_nm,
+            fuel_kgps: self.fuel_grid(&modes, torque),
+        }
+    }
+}
+
 /// Volumetric-efficiency scale that the peak-power calibration gives a design.
 pub(crate) fn breathing_scale(d: &EngineDesign) -> Result<f64> {
-    d.validate()?;
-    let mut models = vec![Model::new(d, d.compression_ratio)];
-    if let Some(hi) = d.compression_ratio_high {
-        models.push(Model::new(d, hi));
-    }
-    let speeds = speed_axis_rpm(d.idle_speed_rpm, d.max_speed_rpm);
-    calibrate_breathing(
-        &mut models,
-        &speeds,
-        d.displacement_l * 1e-3,
-        d.peak_power_kw * 1e3,
-    )
+    Ok(Prepared::new(d)?.scale)
 }
 
 /// Warm-idle fuel rate (kg/s) of a design at idle speed and zero brake torque, without building
 /// the whole map (used to calibrate the friction constant).
 pub(crate) fn idle_fuel_kgps(d: &EngineDesign) -> Result<f64> {
-    d.validate()?;
-    let vd = d.displacement_l * 1e-3;
-    let mut models = vec![Model::new(d, d.compression_ratio)];
-    if let Some(hi) = d.compression_ratio_high {
-        models.push(Model::new(d, hi));
-    }
-    let speeds = speed_axis_rpm(d.idle_speed_rpm, d.max_speed_rpm);
-    calibrate_breathing(&mut models, &speeds, vd, d.peak_power_kw * 1e3)?;
-    let sts: Vec<SpeedTerms> = models
-        .iter()
-        .map(|m| m.speed_terms(d.idle_speed_rpm))
-        .collect();
-    let all: Vec<Mode> = (0..models.len())
-        .map(|model| Mode { model, frac: 1.0 })
-        .collect();
-    let q = fuel_mep_for(&models, &all, &sts, 0.0);
-    Ok(fuel_rate(q, vd, d.idle_speed_rpm, d.fuel.lhv_j_per_kg()))
+    let p = Prepared::new(d)?;
+    // The idle speed is the second point of the axis.
+    let modes: Vec<Mode> = p.modes(1.0).collect();
+    let q = fuel_mep_for(&p.models, &modes, &p.terms[1], 0.0);
+    Ok(fuel_rate(q, p.vd, p.speeds[1], p.lhv))
 }
 
 /// Generates the whole map of a design (see the module docs and docs/engine-map-generator.md).
 pub(crate) fn generate(d: &EngineDesign) -> Result<EngineMap> {
-    d.validate()?;
-    let vd = d.displacement_l * 1e-3;
-    let lhv = d.fuel.lhv_j_per_kg();
-    let mut models = vec![Model::new(d, d.compression_ratio)];
-    if let Some(hi) = d.compression_ratio_high {
-        models.push(Model::new(d, hi));
-    }
-    let speeds = speed_axis_rpm(d.idle_speed_rpm, d.max_speed_rpm);
-    calibrate_breathing(&mut models, &speeds, vd, d.peak_power_kw * 1e3)?;
-
-    let terms: Vec<Vec<SpeedTerms>> = speeds
-        .iter()
-        .map(|&n| models.iter().map(|m| m.speed_terms(n)).collect())
-        .collect();
-    let all: Vec<Mode> = (0..models.len())
-        .map(|model| Mode { model, frac: 1.0 })
-        .collect();
-
-    let mut wot = Vec::with_capacity(speeds.len());
-    let mut na = Vec::with_capacity(speeds.len());
-    let mut ctt = Vec::with_capacity(speeds.len());
-    for (sts, &n) in terms.iter().zip(&speeds) {
-        let w = torque_of(wot_bmep(&models, n), vd).max(0.0);
-        let na_bmep = models
-            .iter()
-            .zip(sts)
-            .map(|(m, st)| m.eval(st, st.x_na.min(st.x_wot), 1.0).bmep)
-            .fold(f64::NEG_INFINITY, f64::max);
-        wot.push(w);
-        na.push(torque_of(na_bmep, vd).clamp(0.0, w));
-        ctt.push(torque_of(models[0].closed_throttle_bmep(&sts[0]), vd).min(-1e-3));
-    }
+    let p = Prepared::new(d)?;
+    let (wot, na, ctt) = p.curves();
     let t_top = TORQUE_HEADROOM * wot.iter().cloned().fold(0.0, f64::max);
     let torque: Vec<f64> = (0..=TORQUE_INTERVALS)
         .map(|j| t_top * j as f64 / TORQUE_INTERVALS as f64)
         .collect();
-    let to_bmep = |t: f64| t * 4.0 * PI / (1e5 * vd);
-
-    let grid = |modes: &[Mode]| -> Vec<f64> {
-        let mut out = Vec::with_capacity(speeds.len() * torque.len());
-        for (sts, &n) in terms.iter().zip(&speeds) {
-            for &t in &torque {
-                out.push(fuel_rate(
-                    fuel_mep_for(&models, modes, sts, to_bmep(t)),
-                    vd,
-                    n,
-                    lhv,
-                ));
-            }
-        }
-        out
-    };
-    let fuel = grid(&all);
-    let idle_fuel = fuel[torque.len()];
-
-    let deac = d.deac.as_ref().map(|dd| {
-        let n_cyl = f64::from(d.cylinders);
-        let counts: Vec<u32> = if dd.advanced {
-            (1..d.cylinders).collect()
-        } else {
-            vec![dd.active_cylinders]
-        };
-        let largest = *counts.last().unwrap_or(&dd.active_cylinders);
-        let modes: Vec<Mode> = counts
-            .iter()
-            .flat_map(|&k| {
-                (0..models.len()).map(move |model| Mode {
-                    model,
-                    frac: f64::from(k) / n_cyl,
-                })
-            })
-            .collect();
-        let limit: Vec<f64> = terms
-            .iter()
-            .map(|sts| {
-                let frac = f64::from(largest) / n_cyl;
-                let b = models
-                    .iter()
-                    .zip(sts)
-                    .map(|(m, st)| m.eval(st, st.x_wot, frac).bmep)
-                    .fold(f64::NEG_INFINITY, f64::max);
-                torque_of(b, vd).max(0.0)
-            })
-            .collect();
-        DeacMap {
-            active_cylinders: largest,
-            max_torque_nm: limit,
-            fuel_kgps: grid(&modes),
-        }
-    });
-
+    let all: Vec<Mode> = p.modes(1.0).collect();
+    let fuel = p.fuel_grid(&all, &torque);
     Ok(EngineMap {
         name: d.name.clone(),
         fuel: d.fuel,
-        displacement_m3: vd,
+        displacement_m3: p.vd,
         cylinders: d.cylinders,
         turbo: d.is_turbo(),
-        speed_radps: speeds.iter().map(|&n| rpm_to_radps(n)).collect(),
+        speed_radps: p.speeds.iter().map(|&n| rpm_to_radps(n)).collect(),
+        idle_fuel_kgps: fuel[torque.len()],
+        deac: d
+            .deac
+            .as_ref()
+            .map(|dd| p.deac_map(dd, d.cylinders, &torque)),
         torque_nm: torque,
         fuel_kgps: fuel,
         wot_torque_nm: wot,
@@ -321,8 +340,6 @@ pub(crate) fn generate(d: &EngineDesign) -> Result<EngineMap> {
         ctt_torque_nm: ctt,
         idle_speed_radps: rpm_to_radps(d.idle_speed_rpm),
         max_speed_radps: rpm_to_radps(d.max_speed_rpm),
-        idle_fuel_kgps: idle_fuel,
         inertia_kgm2: INERTIA_PER_LITRE * d.displacement_l,
-        deac,
     })
 }

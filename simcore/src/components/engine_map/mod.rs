@@ -126,7 +126,7 @@ pub struct EngineMap {
 /// Largest `w T(w)` of a piecewise-linear torque curve, maximised analytically on each segment.
 pub(crate) fn peak_power_of(w: &[f64], t: &[f64]) -> f64 {
     let mut best = w.iter().zip(t).map(|(a, b)| a * b).fold(0.0, f64::max);
-    for i in 0..w.len().saturating_sub(1) {
+    for i in 0..w.len().min(t.len()).saturating_sub(1) {
         let m = (t[i + 1] - t[i]) / (w[i + 1] - w[i]);
         if m < 0.0 {
             let ws = (m * w[i] - t[i]) / (2.0 * m);
@@ -153,12 +153,14 @@ fn locate(axis: &[f64], x: f64) -> (usize, f64) {
 
 /// Linear, clamped value of a per-speed curve.
 fn curve_at(axis: &[f64], y: &[f64], x: f64) -> f64 {
-    let (i, f) = locate(axis, x);
-    match y.len() {
-        0 => 0.0,
-        1 => y[0],
-        _ => y[i] + f * (y[i + 1] - y[i]),
+    if y.len() != axis.len() || y.is_empty() {
+        return f64::NAN;
     }
+    if y.len() == 1 {
+        return y[0];
+    }
+    let (i, f) = locate(axis, x);
+    y[i] + f * (y[i + 1] - y[i])
 }
 
 impl EngineMap {
@@ -212,7 +214,13 @@ impl EngineMap {
         })
     }
 
-    /// Parses a measured map in long CSV format; see [`csv_io`](self) and the docs for columns.
+    /// Parses a measured map in long CSV format: header `speed_rpm,torque_nm,fuel_gps`, one row
+    /// per point of a full rectangular grid, rows in any order. Optional per-speed columns
+    /// `wot_torque_nm`, `ctt_torque_nm`, `na_torque_nm`, `deac_max_torque_nm` with
+    /// `deac_fuel_gps`; optional `# key = value` lines before the header (`fuel`,
+    /// `displacement_l`, `cylinders`, `turbo`, `idle_speed_rpm`, `inertia_kgm2`,
+    /// `deac_active_cylinders`). Without a WOT column, full load is the grid's largest torque;
+    /// without a CTT column, a friction estimate. Refusals are [`Error::Parse`] with the line.
     pub fn from_csv_str(name: &str, text: &str) -> Result<EngineMap> {
         csv_io::parse(name, text)
     }
@@ -237,9 +245,61 @@ impl EngineMap {
         })
     }
 
-    /// Writes the map in the long CSV format read by [`EngineMap::from_csv_str`].
+    /// Writes the map in the long CSV format read by [`EngineMap::from_csv_str`]. An
+    /// inconsistent map (see [`EngineMap::validate`]) writes `NaN` where values are missing.
     pub fn to_csv_string(&self) -> String {
         csv_io::write(self)
+    }
+
+    /// Checks that axes are strictly increasing and finite, that every vector has the length of
+    /// its axes, that fuel is finite and non-negative, full load non-negative and closed
+    /// throttle non-positive. Generated and parsed maps always pass.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field: &str, reason: String| Err(Error::param("engine_map", field, reason));
+        for (field, axis) in [
+            ("speed_radps", &self.speed_radps),
+            ("torque_nm", &self.torque_nm),
+        ] {
+            if axis.len() < 2 || axis.windows(2).any(|p| !(p[0].is_finite() && p[1] > p[0])) {
+                return bad(field, "needs 2+ finite, strictly increasing points".into());
+            }
+        }
+        let (ns, nt) = (self.speed_radps.len(), self.torque_nm.len());
+        let mut grids = vec![("fuel_kgps", &self.fuel_kgps)];
+        let mut curves = vec![
+            ("wot_torque_nm", &self.wot_torque_nm),
+            ("na_torque_nm", &self.na_torque_nm),
+            ("ctt_torque_nm", &self.ctt_torque_nm),
+        ];
+        if let Some(d) = &self.deac {
+            grids.push(("deac.fuel_kgps", &d.fuel_kgps));
+            curves.push(("deac.max_torque_nm", &d.max_torque_nm));
+        }
+        for (field, g) in grids {
+            if g.len() != ns * nt || g.iter().any(|f| !(f.is_finite() && *f >= 0.0)) {
+                return bad(field, format!("needs {} finite values >= 0", ns * nt));
+            }
+        }
+        for (field, c) in curves {
+            if c.len() != ns || c.iter().any(|t| !t.is_finite()) {
+                return bad(field, format!("needs {ns} finite values"));
+            }
+        }
+        if self.wot_torque_nm.iter().any(|&t| t < 0.0)
+            || self.ctt_torque_nm.iter().any(|&t| t > 0.0)
+        {
+            return bad(
+                "wot_torque_nm",
+                "full load must be >= 0 and closed throttle <= 0".into(),
+            );
+        }
+        if !(self.displacement_m3 > 0.0 && self.idle_speed_radps > 0.0 && self.inertia_kgm2 > 0.0) {
+            return bad(
+                "displacement_m3",
+                "displacement, idle speed and inertia must be > 0".into(),
+            );
+        }
+        Ok(())
     }
 
     /// Peak brake power of the full-load curve (W), with the curve linear between speed points.
@@ -296,11 +356,10 @@ impl EngineMap {
 
     /// Brake-specific fuel consumption (g/kWh) at `(w, t)`; infinite where no power is made.
     pub fn bsfc_g_per_kwh(&self, w: f64, t: f64) -> f64 {
-        let p = w * t;
-        if !(p > 0.0) {
+        if !(w > 0.0 && t > 0.0) {
             return f64::INFINITY;
         }
-        self.fuel_at(w, t) * 1e3 * 3.6e6 / p
+        self.fuel_at(w, t) * 1e3 * 3.6e6 / (w * t)
     }
 
     /// Best efficiency on or below the full-load curve: `(efficiency, speed rad/s, torque N m)`.

@@ -113,7 +113,13 @@ fn every_preset_is_sane_and_matches_table66() {
             "{name}: idle {idle} vs {fig}"
         );
         let (eff, _, _) = m.peak_efficiency();
-        assert!((0.33..0.40).contains(&eff), "{name}: {eff}");
+        assert!((0.34..0.41).contains(&eff), "{name}: {eff}");
+        // The peak-power calibration keeps breathing within a plausible band.
+        let scale = d.breathing_scale().unwrap();
+        assert!(
+            (0.75..1.3).contains(&scale),
+            "{name}: breathing scale {scale}"
+        );
         let nt = m.torque_nm.len();
         assert_eq!(m.torque_nm[0], 0.0);
         assert!(m.torque_nm[nt - 1] > m.peak_torque_nm());
@@ -137,9 +143,21 @@ fn every_preset_is_sane_and_matches_table66() {
                 "{name}"
             );
         }
+        m.validate().unwrap();
         assert!(m.speed_radps[0] < m.idle_speed_radps);
         assert_eq!(*m.speed_radps.last().unwrap(), m.max_speed_radps);
     }
+}
+
+#[test]
+fn inconsistent_maps_are_refused_not_panicking() {
+    let mut m = map("eng01");
+    m.wot_torque_nm.pop();
+    assert!(m.validate().is_err());
+    assert!(m.peak_power_w().is_finite() && m.to_csv_string().contains("NaN"));
+    let mut m = map("eng01");
+    m.fuel_kgps[3] = f64::NAN;
+    assert!(m.validate().is_err());
 }
 
 #[test]
@@ -469,7 +487,7 @@ fn csv_path_reads_and_reports_io_errors() {
 /// Prints the figures quoted in docs/engine-map-generator.md (`cargo test -- --nocapture`).
 #[test]
 fn print_bsfc_table() {
-    println!("engine | peak kW | peak N m | idle kg/h | peak BTE @ rpm/bar | BSFC g/kWh at 1500/2, 2000/8, 3000/12 bar | at peak");
+    println!("engine | breathing scale | peak kW | peak N m | idle kg/h | peak BTE @ rpm/bar | BSFC g/kWh at 1500/2, 2000/8, 3000/12 bar | at peak");
     for name in PRESET_NAMES {
         let m = map(name);
         let (e, w, t) = m.peak_efficiency();
@@ -492,7 +510,11 @@ fn print_bsfc_table() {
             )
         });
         println!(
-            "{name} | {:.1} | {:.1} | {:.3} | {:.3} @ {:.0}/{:.1} | {}, {}, {} | {:.0}{}",
+            "{name} | {:.3} | {:.1} | {:.1} | {:.3} | {:.3} @ {:.0}/{:.1} | {}, {}, {} | {:.0}{}",
+            EngineDesign::preset(name)
+                .unwrap()
+                .breathing_scale()
+                .unwrap(),
             m.peak_power_w() / 1e3,
             m.peak_torque_nm(),
             kg_per_h(m.idle_fuel_kgps),
