@@ -1,0 +1,196 @@
+//! End-to-end checks of the conventional vehicle model against physics and the process report.
+
+use std::path::{Path, PathBuf};
+
+use simcore::cycle::BuiltinCycle;
+use simcore::procedures::performance::acceleration_time;
+use simcore::procedures::{run_cycle, run_two_cycle};
+use simcore::sizing::size;
+use simcore::units::mph_to_mps;
+use simcore::vehicle::{build, Vehicle, VehicleSpec};
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples")
+}
+
+fn vehicle_from(text: &str) -> Vehicle {
+    let spec = VehicleSpec::from_toml_str("test.toml", text).expect("valid spec");
+    build(&spec, &examples()).expect("builds")
+}
+
+fn example(name: &str) -> Vehicle {
+    let spec = VehicleSpec::from_path(&examples().join(name)).expect("example parses");
+    build(&spec, &examples()).expect("example builds")
+}
+
+fn midsize_with(engine: &str, transmission: &str) -> Vehicle {
+    vehicle_from(&format!(
+        "class = \"midsize\"\nperformance = \"base\"\n[engine]\ncatalog = \"{engine}\"\n[transmission]\ncatalog = \"{transmission}\"\n"
+    ))
+}
+
+#[test]
+fn energy_balance_closes_on_every_cycle() {
+    let veh = example("midsize_base.toml");
+    for c in [BuiltinCycle::Udds, BuiltinCycle::Hwfet, BuiltinCycle::Us06] {
+        let (r, _) = run_cycle(&veh, c, 0.1, false).unwrap();
+        let e = r.energy;
+        let rel = (e.engine_work_j - e.destinations_j()).abs() / e.engine_work_j.abs();
+        assert!(rel < 0.01, "{c}: engine work {} J vs destinations {} J ({:.3} %)", e.engine_work_j, e.destinations_j(), rel * 100.0);
+        // The road-load work must equal what the road-load law gives over the driven trace:
+        // rolling work = C1·m·g·distance + C2·m·g·∫v² dt, and it is bounded below by C1·m·g·distance.
+        let m = veh.body.chassis.mass_kg;
+        let floor = veh.body.wheel.rr_c1 * m * simcore::units::G * r.distance_m;
+        assert!(e.rolling_j >= floor && e.rolling_j < 1.6 * floor, "{c}: rolling {} J vs C1 m g d {} J", e.rolling_j, floor);
+        // The vehicle starts and ends at rest.
+        assert!(e.vehicle_ke_j.abs() < 1.0, "{c}: kinetic energy change {} J", e.vehicle_ke_j);
+    }
+}
+
+#[test]
+fn cycles_are_followed_over_their_published_distance() {
+    let veh = example("midsize_base.toml");
+    for (c, mi) in [(BuiltinCycle::Udds, 7.45), (BuiltinCycle::Hwfet, 10.26), (BuiltinCycle::Us06, 8.01)] {
+        let (r, _) = run_cycle(&veh, c, 0.1, false).unwrap();
+        let driven = r.distance_m / simcore::units::M_PER_MILE;
+        assert!((driven - mi).abs() / mi < 0.005, "{c}: {driven} mi vs {mi}");
+        assert!(r.trace_miss_s < 2.0, "{c}: trace miss {} s", r.trace_miss_s);
+    }
+}
+
+#[test]
+fn two_cycle_weights_follow_equations_1_and_3() {
+    let veh = example("midsize_base.toml");
+    let r = run_two_cycle(&veh, 0.1).unwrap();
+    // Eq 1 recomputed from the bag results and the Table 72 NA penalties.
+    let (b1, b2) = (&r.udds.phases[0], &r.udds.phases[1]);
+    let rho = 746.4; // kg/m³, IAV gasoline
+    let gal = |kg: f64| kg / rho * 1000.0 / simcore::units::L_PER_GAL;
+    let mi = |m: f64| m / simcore::units::M_PER_MILE;
+    let v1 = gal(b1.fuel_kg) * 1.1434;
+    let v2 = gal(b2.fuel_kg) * 1.0184;
+    let v3 = gal(b1.fuel_kg);
+    let fc = 0.43 * (v1 + v2) / mi(b1.distance_m + b2.distance_m) + 0.57 * (v3 + v2) / mi(b1.distance_m + b2.distance_m);
+    assert!((r.ftp.gal_per_100mi - 100.0 * fc).abs() < 1e-9);
+    let combined = 0.55 * r.ftp.gal_per_100mi + 0.45 * r.hwfet.gal_per_100mi;
+    assert!((r.combined_gal_per_100mi - combined).abs() < 1e-12);
+    assert!((r.combined_mpg - 100.0 / combined).abs() < 1e-9);
+    // The cold correction makes the FTP worse than the hot UDDS by between the bag-2 and bag-1 penalties.
+    assert!(r.ftp.gal_per_100mi > r.udds.gal_per_100mi * 1.0184 && r.ftp.gal_per_100mi < r.udds.gal_per_100mi * 1.1434);
+    // A 2.0 L midsize car of MY 2013 technology: unadjusted two-cycle figures of such cars are
+    // 25-35 mpg city and 38-52 mpg highway (EPA test car list).
+    assert!((25.0..35.0).contains(&r.ftp.mpg), "FTP {} mpg", r.ftp.mpg);
+    assert!((38.0..52.0).contains(&r.hwfet.mpg), "HWFET {} mpg", r.hwfet.mpg);
+}
+
+#[test]
+fn same_input_gives_bitwise_identical_results() {
+    let a = run_two_cycle(&example("midsize_base.toml"), 0.1).unwrap();
+    let b = run_two_cycle(&example("midsize_base.toml"), 0.1).unwrap();
+    assert_eq!(a.combined_mpg.to_bits(), b.combined_mpg.to_bits());
+    assert_eq!(a.udds.fuel_kg.to_bits(), b.udds.fuel_kg.to_bits());
+}
+
+#[test]
+fn ten_speed_pickup_shift_counts_match_table_4() {
+    // Table 4 counts upshift events (its columns are upshift pairs: 1-3 = one per launch).
+    let veh = example("pickup.toml");
+    for (c, report) in [(BuiltinCycle::Udds, 73.0), (BuiltinCycle::Hwfet, 13.0), (BuiltinCycle::Us06, 46.0)] {
+        let (r, _) = run_cycle(&veh, c, 0.1, false).unwrap();
+        let n = r.shifts.up as f64;
+        assert!((n - report).abs() <= 0.25 * report, "{c}: {n} upshifts vs the report's {report}");
+    }
+}
+
+#[test]
+fn fuel_is_cut_in_udds_decelerations_and_the_converter_locks_on_hwfet() {
+    let veh = example("midsize_base.toml");
+    let (u, _) = run_cycle(&veh, BuiltinCycle::Udds, 0.1, false).unwrap();
+    // UDDS spends about 20 % of its time decelerating; braking above 1000 rpm cuts the fuel.
+    assert!(u.fuel_cut_s > 60.0 && u.fuel_cut_s < 400.0, "fuel cut {} s", u.fuel_cut_s);
+    let (h, _) = run_cycle(&veh, BuiltinCycle::Hwfet, 0.1, false).unwrap();
+    assert!(h.lockup_share > 0.9, "HWFET lock-up share {}", h.lockup_share);
+}
+
+#[test]
+fn dct_cvt_and_manual_run_the_two_cycle_procedure() {
+    let base = run_two_cycle(&midsize_with("eng01", "6AU"), 0.1).unwrap();
+    for t in ["6DCT", "CVT", "6DM"] {
+        let r = run_two_cycle(&midsize_with("eng01", t), 0.1).unwrap();
+        assert!(r.udds.trace_miss_s < 5.0 && r.hwfet.trace_miss_s < 5.0, "{t}: trace miss");
+        let e = r.udds.energy;
+        assert!((e.engine_work_j - e.destinations_j()).abs() / e.engine_work_j < 0.01, "{t}: energy balance");
+        // Within 25 % of the automatic: the same engine and body, another box.
+        assert!((r.combined_mpg / base.combined_mpg - 1.0).abs() < 0.25, "{t}: {} vs 6AU {}", r.combined_mpg, base.combined_mpg);
+        if t == "CVT" {
+            assert_eq!(r.udds.shifts.total, 0);
+        } else {
+            assert!(r.udds.shifts.up > 20, "{t}: {} upshifts", r.udds.shifts.up);
+        }
+    }
+}
+
+#[test]
+fn deactivation_spends_time_deactivated_on_hwfet_and_saves_fuel() {
+    let with = midsize_with("eng19", "6AU");
+    let without = midsize_with("eng01", "6AU");
+    let (a, _) = run_cycle(&with, BuiltinCycle::Hwfet, 0.1, false).unwrap();
+    let (b, _) = run_cycle(&without, BuiltinCycle::Hwfet, 0.1, false).unwrap();
+    assert!(a.deac_s > 30.0, "deactivated {} s", a.deac_s);
+    assert_eq!(b.deac_s, 0.0);
+    assert!(a.fuel_kg < b.fuel_kg, "deac {} kg vs {} kg", a.fuel_kg, b.fuel_kg);
+}
+
+#[test]
+fn turbo_torque_lags_less_at_higher_speed() {
+    use simcore::components::engine::EngineState;
+    use simcore::powertrain::Powertrain;
+    let veh = example("pickup.toml");
+    let Powertrain::Conventional(c) = &veh.powertrain;
+    let e = &c.engine;
+    let time_to_90 = |rpm: f64| {
+        let w = simcore::units::rpm_to_radps(rpm);
+        let mut st = EngineState::default();
+        let (na, wot) = (e.na_torque(w), e.wot_torque(w));
+        assert!(wot > na + 10.0, "boost above the NA line at {rpm} rpm");
+        let mut t = 0.0;
+        while e.available_torque(w, &st) < na + 0.9 * (wot - na) {
+            e.update_turbo(w, wot, 0.01, &mut st);
+            t += 0.01;
+        }
+        t
+    };
+    let (slow, fast) = (time_to_90(1500.0), time_to_90(3500.0));
+    // First order: 90 % after 2.3 τ; τ falls from 1.2 s at 1000 rpm to 0.25 s at 4000 rpm.
+    assert!((slow - 2.303 * (1.2 - 0.95 * 500.0 / 3000.0)).abs() < 0.1, "1500 rpm: {slow} s");
+    assert!(fast < 0.5 * slow, "3500 rpm {fast} s vs 1500 rpm {slow} s");
+}
+
+#[test]
+fn midsize_base_sizes_to_table_73() {
+    let spec = VehicleSpec::from_path(&examples().join("midsize_base.toml")).unwrap();
+    let r = size(&spec, &examples()).unwrap();
+    assert!(r.iterations.len() <= 10);
+    assert!((r.zero_to_sixty_s - 9.0).abs() <= 0.1 || r.zero_to_sixty_s < 9.0, "0-60 {} s", r.zero_to_sixty_s);
+    assert!(r.fifty_to_eighty_s <= 9.1, "50-80 {} s", r.fifty_to_eighty_s);
+    assert!(r.grade_speed_mph >= 65.0);
+    // The sized vehicle, rebuilt, reproduces the 0-60 time.
+    let mut s = spec.clone();
+    s.engine.power_kw = Some(r.engine_power_kw);
+    let veh = build(&s, &examples()).unwrap();
+    let t = acceleration_time(&veh, 0.0, mph_to_mps(60.0), true).unwrap();
+    assert_eq!(t.to_bits(), r.zero_to_sixty_s.to_bits());
+    // Engine mass by the NA regression.
+    assert!((r.engine_mass_kg - (0.494526 * r.engine_power_kw + 58.7248)).abs() < 1e-9);
+}
+
+#[test]
+fn unreachable_targets_are_an_error_that_says_so() {
+    let spec = VehicleSpec::from_toml_str(
+        "t.toml",
+        "class = \"midsize\"\n[engine]\ncatalog = \"eng01\"\n[transmission]\ncatalog = \"6AU\"\n[targets]\nzero_to_sixty_s = 2.0\nfifty_to_eighty_s = 2.0\n",
+    )
+    .unwrap();
+    let err = size(&spec, &examples()).unwrap_err().to_string();
+    assert!(err.contains("sizing failed"), "{err}");
+}
