@@ -21,6 +21,10 @@ pub struct Wheel {
     pub driven_inertia_kgm2: f64,
     /// Maximum friction-brake torque of all wheels (N·m), Eq 58: constant across vehicles.
     pub max_brake_torque_nm: f64,
+    /// Largest tractive force over vehicle weight: tyre friction 0.9 times a 55 % share of the weight
+    /// on the driven axle under acceleration. The report's wheel has no slip model; without this
+    /// limit sizing would accept 0-60 mph times no tyre can deliver.
+    pub traction_coefficient: f64,
 }
 
 impl Wheel {
@@ -55,6 +59,15 @@ impl Wheel {
     pub fn rolling_force(&self, v: f64, m: f64, cos_grade: f64) -> f64 {
         (self.rr_c1 + self.rr_c2_s_per_m * v) * m * G * cos_grade
     }
+
+    /// Largest tractive force (N) for a vehicle of mass `m` (kg).
+    #[inline]
+    pub fn traction_force(&self, m: f64) -> f64 {
+        self.traction_coefficient * m * G
+    }
+
+    /// Default traction coefficient (0.9 × 0.55).
+    pub const TRACTION_COEFFICIENT: f64 = 0.9 * 0.55;
 
     /// Typical inertia of all four wheels (kg·m²) for a radius, from 0.8 kg·m² per passenger-car
     /// wheel of 0.33 m, scaled with r² (constant tyre mass ratio).

@@ -214,6 +214,7 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
         inertia_kgm2: inertia,
         driven_inertia_kgm2: 0.5 * inertia,
         max_brake_torque_nm: Wheel::MAX_BRAKE_TORQUE_NM,
+        traction_coefficient: Wheel::TRACTION_COEFFICIENT,
     };
     wheel.validate()?;
     let accessories = Accessories {
