@@ -36,23 +36,41 @@ fn energy_balance_closes_on_every_cycle() {
         let (r, _) = run_cycle(&veh, c, 0.1, false).unwrap();
         let e = r.energy;
         let rel = (e.engine_work_j - e.destinations_j()).abs() / e.engine_work_j.abs();
-        assert!(rel < 0.01, "{c}: engine work {} J vs destinations {} J ({:.3} %)", e.engine_work_j, e.destinations_j(), rel * 100.0);
+        assert!(
+            rel < 0.01,
+            "{c}: engine work {} J vs destinations {} J ({:.3} %)",
+            e.engine_work_j,
+            e.destinations_j(),
+            rel * 100.0
+        );
         // The road-load work must equal what the road-load law gives over the driven trace:
         // rolling work = C1·m·g·distance + C2·m·g·∫v² dt, and it is bounded below by C1·m·g·distance.
         let m = veh.body.chassis.mass_kg;
         let floor = veh.body.wheel.rr_c1 * m * simcore::units::G * r.distance_m;
-        assert!(e.rolling_j >= floor && e.rolling_j < 1.6 * floor, "{c}: rolling {} J vs C1 m g d {} J", e.rolling_j, floor);
+        assert!(
+            e.rolling_j >= floor && e.rolling_j < 1.6 * floor,
+            "{c}: rolling {} J vs C1 m g d {} J",
+            e.rolling_j,
+            floor
+        );
         // The vehicle starts and ends at rest: what remains of the kinetic-energy terms is the rotating
         // energy handed between gears through slipping clutches, a small share of the engine work.
         let ke = e.vehicle_ke_j + e.engine_inertia_j;
-        assert!(ke.abs() < 0.015 * e.engine_work_j, "{c}: net kinetic energy {ke} J");
+        assert!(
+            ke.abs() < 0.015 * e.engine_work_j,
+            "{c}: net kinetic energy {ke} J"
+        );
     }
 }
 
 #[test]
 fn cycles_are_followed_over_their_published_distance() {
     let veh = example("midsize_base.toml");
-    for (c, mi) in [(BuiltinCycle::Udds, 7.45), (BuiltinCycle::Hwfet, 10.26), (BuiltinCycle::Us06, 8.01)] {
+    for (c, mi) in [
+        (BuiltinCycle::Udds, 7.45),
+        (BuiltinCycle::Hwfet, 10.26),
+        (BuiltinCycle::Us06, 8.01),
+    ] {
         let (r, _) = run_cycle(&veh, c, 0.1, false).unwrap();
         let driven = r.distance_m / simcore::units::M_PER_MILE;
         assert!((driven - mi).abs() / mi < 0.005, "{c}: {driven} mi vs {mi}");
@@ -72,17 +90,25 @@ fn two_cycle_weights_follow_equations_1_and_3() {
     let v1 = gal(b1.fuel_kg) * 1.1434;
     let v2 = gal(b2.fuel_kg) * 1.0184;
     let v3 = gal(b1.fuel_kg);
-    let fc = 0.43 * (v1 + v2) / mi(b1.distance_m + b2.distance_m) + 0.57 * (v3 + v2) / mi(b1.distance_m + b2.distance_m);
+    let fc = 0.43 * (v1 + v2) / mi(b1.distance_m + b2.distance_m)
+        + 0.57 * (v3 + v2) / mi(b1.distance_m + b2.distance_m);
     assert!((r.ftp.gal_per_100mi - 100.0 * fc).abs() < 1e-9);
     let combined = 0.55 * r.ftp.gal_per_100mi + 0.45 * r.hwfet.gal_per_100mi;
     assert!((r.combined_gal_per_100mi - combined).abs() < 1e-12);
     assert!((r.combined_mpg - 100.0 / combined).abs() < 1e-9);
     // The cold correction makes the FTP worse than the hot UDDS by between the bag-2 and bag-1 penalties.
-    assert!(r.ftp.gal_per_100mi > r.udds.gal_per_100mi * 1.0184 && r.ftp.gal_per_100mi < r.udds.gal_per_100mi * 1.1434);
+    assert!(
+        r.ftp.gal_per_100mi > r.udds.gal_per_100mi * 1.0184
+            && r.ftp.gal_per_100mi < r.udds.gal_per_100mi * 1.1434
+    );
     // A 2.0 L midsize car of MY 2013 technology: unadjusted two-cycle figures of such cars are
     // 25-35 mpg city and 38-52 mpg highway (EPA test car list).
     assert!((25.0..35.0).contains(&r.ftp.mpg), "FTP {} mpg", r.ftp.mpg);
-    assert!((38.0..52.0).contains(&r.hwfet.mpg), "HWFET {} mpg", r.hwfet.mpg);
+    assert!(
+        (38.0..52.0).contains(&r.hwfet.mpg),
+        "HWFET {} mpg",
+        r.hwfet.mpg
+    );
 }
 
 #[test]
@@ -97,10 +123,17 @@ fn same_input_gives_bitwise_identical_results() {
 fn ten_speed_pickup_shift_counts_match_table_4() {
     // Table 4 counts upshift events (its columns are upshift pairs: 1-3 = one per launch).
     let veh = example("pickup.toml");
-    for (c, report) in [(BuiltinCycle::Udds, 73.0), (BuiltinCycle::Hwfet, 13.0), (BuiltinCycle::Us06, 46.0)] {
+    for (c, report) in [
+        (BuiltinCycle::Udds, 73.0),
+        (BuiltinCycle::Hwfet, 13.0),
+        (BuiltinCycle::Us06, 46.0),
+    ] {
         let (r, _) = run_cycle(&veh, c, 0.1, false).unwrap();
         let n = r.shifts.up as f64;
-        assert!((n - report).abs() <= 0.25 * report, "{c}: {n} upshifts vs the report's {report}");
+        assert!(
+            (n - report).abs() <= 0.25 * report,
+            "{c}: {n} upshifts vs the report's {report}"
+        );
     }
 }
 
@@ -109,9 +142,17 @@ fn fuel_is_cut_in_udds_decelerations_and_the_converter_locks_on_hwfet() {
     let veh = example("midsize_base.toml");
     let (u, _) = run_cycle(&veh, BuiltinCycle::Udds, 0.1, false).unwrap();
     // UDDS spends about 20 % of its time decelerating; braking above 1000 rpm cuts the fuel.
-    assert!(u.fuel_cut_s > 60.0 && u.fuel_cut_s < 400.0, "fuel cut {} s", u.fuel_cut_s);
+    assert!(
+        u.fuel_cut_s > 60.0 && u.fuel_cut_s < 400.0,
+        "fuel cut {} s",
+        u.fuel_cut_s
+    );
     let (h, _) = run_cycle(&veh, BuiltinCycle::Hwfet, 0.1, false).unwrap();
-    assert!(h.lockup_share > 0.9, "HWFET lock-up share {}", h.lockup_share);
+    assert!(
+        h.lockup_share > 0.9,
+        "HWFET lock-up share {}",
+        h.lockup_share
+    );
 }
 
 #[test]
@@ -119,11 +160,22 @@ fn dct_cvt_and_manual_run_the_two_cycle_procedure() {
     let base = run_two_cycle(&midsize_with("eng01", "6AU"), 0.1).unwrap();
     for t in ["6DCT", "CVT", "6DM"] {
         let r = run_two_cycle(&midsize_with("eng01", t), 0.1).unwrap();
-        assert!(r.udds.trace_miss_s < 5.0 && r.hwfet.trace_miss_s < 5.0, "{t}: trace miss");
+        assert!(
+            r.udds.trace_miss_s < 5.0 && r.hwfet.trace_miss_s < 5.0,
+            "{t}: trace miss"
+        );
         let e = r.udds.energy;
-        assert!((e.engine_work_j - e.destinations_j()).abs() / e.engine_work_j < 0.01, "{t}: energy balance");
+        assert!(
+            (e.engine_work_j - e.destinations_j()).abs() / e.engine_work_j < 0.01,
+            "{t}: energy balance"
+        );
         // Within 25 % of the automatic: the same engine and body, another box.
-        assert!((r.combined_mpg / base.combined_mpg - 1.0).abs() < 0.25, "{t}: {} vs 6AU {}", r.combined_mpg, base.combined_mpg);
+        assert!(
+            (r.combined_mpg / base.combined_mpg - 1.0).abs() < 0.25,
+            "{t}: {} vs 6AU {}",
+            r.combined_mpg,
+            base.combined_mpg
+        );
         if t == "CVT" {
             assert_eq!(r.udds.shifts.total, 0);
         } else {
@@ -140,7 +192,12 @@ fn deactivation_spends_time_deactivated_on_hwfet_and_saves_fuel() {
     let (b, _) = run_cycle(&without, BuiltinCycle::Hwfet, 0.1, false).unwrap();
     assert!(a.deac_s > 30.0, "deactivated {} s", a.deac_s);
     assert_eq!(b.deac_s, 0.0);
-    assert!(a.fuel_kg < b.fuel_kg, "deac {} kg vs {} kg", a.fuel_kg, b.fuel_kg);
+    assert!(
+        a.fuel_kg < b.fuel_kg,
+        "deac {} kg vs {} kg",
+        a.fuel_kg,
+        b.fuel_kg
+    );
 }
 
 #[test]
@@ -164,7 +221,10 @@ fn turbo_torque_lags_less_at_higher_speed() {
     };
     let (slow, fast) = (time_to_90(1500.0), time_to_90(3500.0));
     // First order: 90 % after 2.3 τ; τ falls from 1.2 s at 1000 rpm to 0.25 s at 4000 rpm.
-    assert!((slow - 2.303 * (1.2 - 0.95 * 500.0 / 3000.0)).abs() < 0.1, "1500 rpm: {slow} s");
+    assert!(
+        (slow - 2.303 * (1.2 - 0.95 * 500.0 / 3000.0)).abs() < 0.1,
+        "1500 rpm: {slow} s"
+    );
     assert!(fast < 0.5 * slow, "3500 rpm {fast} s vs 1500 rpm {slow} s");
 }
 
@@ -173,8 +233,16 @@ fn midsize_base_sizes_to_table_73() {
     let spec = VehicleSpec::from_path(&examples().join("midsize_base.toml")).unwrap();
     let r = size(&spec, &examples()).unwrap();
     assert!(r.iterations.len() <= 10);
-    assert!((r.zero_to_sixty_s - 9.0).abs() <= 0.1 || r.zero_to_sixty_s < 9.0, "0-60 {} s", r.zero_to_sixty_s);
-    assert!(r.fifty_to_eighty_s <= 9.1, "50-80 {} s", r.fifty_to_eighty_s);
+    assert!(
+        (r.zero_to_sixty_s - 9.0).abs() <= 0.1 || r.zero_to_sixty_s < 9.0,
+        "0-60 {} s",
+        r.zero_to_sixty_s
+    );
+    assert!(
+        r.fifty_to_eighty_s <= 9.1,
+        "50-80 {} s",
+        r.fifty_to_eighty_s
+    );
     assert!(r.grade_speed_mph >= 65.0);
     // The sized vehicle, rebuilt, reproduces the 0-60 time.
     let mut s = spec.clone();

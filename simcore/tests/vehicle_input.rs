@@ -6,15 +6,20 @@ use simcore::cycle::BuiltinCycle;
 use simcore::procedures::run_cycle;
 use simcore::vehicle::{build, VehicleSpec};
 
-const BASE: &str = "class = \"midsize\"\n[engine]\ncatalog = \"eng01\"\n[transmission]\ncatalog = \"6AU\"\n";
+const BASE: &str =
+    "class = \"midsize\"\n[engine]\ncatalog = \"eng01\"\n[transmission]\ncatalog = \"6AU\"\n";
 
 fn err(text: &str) -> String {
-    VehicleSpec::from_toml_str("car.toml", text).unwrap_err().to_string()
+    VehicleSpec::from_toml_str("car.toml", text)
+        .unwrap_err()
+        .to_string()
 }
 
 #[test]
 fn unknown_fields_are_refused_by_name() {
-    let e = err(&format!("{BASE}[wheel]\nradius_m = 0.33\ncolour = \"red\"\n"));
+    let e = err(&format!(
+        "{BASE}[wheel]\nradius_m = 0.33\ncolour = \"red\"\n"
+    ));
     assert!(e.contains("car.toml") && e.contains("colour"), "{e}");
     let e = err(&format!("{BASE}top_speed = 3\n"));
     assert!(e.contains("top_speed"), "{e}");
@@ -41,19 +46,30 @@ fn invalid_values_name_their_field() {
 
 #[test]
 fn unknown_catalog_names_are_refused_with_the_known_ones() {
-    let spec = VehicleSpec::from_toml_str("car.toml", "class = \"midsize\"\n[engine]\ncatalog = \"eng99\"\n[transmission]\ncatalog = \"6AU\"\n").unwrap();
+    let spec = VehicleSpec::from_toml_str(
+        "car.toml",
+        "class = \"midsize\"\n[engine]\ncatalog = \"eng99\"\n[transmission]\ncatalog = \"6AU\"\n",
+    )
+    .unwrap();
     let e = build(&spec, Path::new(".")).unwrap_err().to_string();
     assert!(e.contains("eng99") && e.contains("eng01"), "{e}");
-    let spec = VehicleSpec::from_toml_str("car.toml", "class = \"midsize\"\n[engine]\ncatalog = \"eng01\"\n[transmission]\ncatalog = \"12AU\"\n").unwrap();
+    let spec = VehicleSpec::from_toml_str(
+        "car.toml",
+        "class = \"midsize\"\n[engine]\ncatalog = \"eng01\"\n[transmission]\ncatalog = \"12AU\"\n",
+    )
+    .unwrap();
     let e = build(&spec, Path::new(".")).unwrap_err().to_string();
     assert!(e.contains("12AU") && e.contains("10AUp"), "{e}");
-    let e = err("class = \"limousine\"\n[engine]\ncatalog = \"eng01\"\n[transmission]\ncatalog = \"6AU\"\n");
+    let e = err(
+        "class = \"limousine\"\n[engine]\ncatalog = \"eng01\"\n[transmission]\ncatalog = \"6AU\"\n",
+    );
     assert!(e.contains("limousine"), "{e}");
 }
 
 #[test]
 fn coastdown_input_refuses_double_counting_and_runs() {
-    let coast = "[road_load]\na_lbf = 30.0\nb_lbf_per_mph = -0.15\nc_lbf_per_mph2 = 0.021\netw_lb = 3625\n";
+    let coast =
+        "[road_load]\na_lbf = 30.0\nb_lbf_per_mph = -0.15\nc_lbf_per_mph2 = 0.021\netw_lb = 3625\n";
     let e = err(&format!("{BASE}{coast}cd = 0.3\n"));
     assert!(e.contains("road_load") && e.contains("already"), "{e}");
     let e = err(&format!("{BASE}[road_load]\na_lbf = 30.0\netw_lb = 3625\n"));

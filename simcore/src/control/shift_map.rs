@@ -161,7 +161,7 @@ impl ShiftMap {
             let up_perf = performance_upshift_speed(engine, dl, i, w_max).max(up_eco);
             let down_perf =
                 (up_perf - p.alpha_perf_eco * (up_eco - down_eco)).clamp(down_eco, up_perf * 0.95);
-            if !(down_eco < up_eco) {
+            if down_eco >= up_eco || down_eco.is_nan() {
                 return Err(Error::param(
                     "shift map",
                     "ratios",

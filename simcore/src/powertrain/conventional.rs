@@ -283,7 +283,11 @@ impl Conventional {
         // Traction control: the engine torque is held to what the tyres can pass to the road.
         let t_traction = body.wheel.traction_force(m) * r / (k_tot * ETA_ESTIMATE * tr) + t_acc;
         let t_top = t_avail.min(t_traction).max(t_min);
-        let mut t_e = if full { t_top } else { t_req.clamp(t_min, t_top) };
+        let mut t_e = if full {
+            t_top
+        } else {
+            t_req.clamp(t_min, t_top)
+        };
         if t_e > 0.0 {
             t_e *= torque_factor;
         }

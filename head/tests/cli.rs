@@ -1,0 +1,86 @@
+//! The command line as a user runs it: the example vehicle on the two-cycle procedure, JSON output,
+//! determinism, and clear errors on bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn cafesim(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_cafesim")).args(args).current_dir(repo()).output().expect("runs")
+}
+
+#[test]
+fn simulate_json_has_the_procedure_figures_and_is_deterministic() {
+    let args = ["simulate", "examples/midsize_base.toml", "--procedure", "epa2cycle", "--json"];
+    let a = cafesim(&args);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&a.stdout).expect("one JSON object");
+    let (ftp, hwy, comb) = (v["ftp_mpg"].as_f64().unwrap(), v["hwfet_mpg"].as_f64().unwrap(), v["combined_mpg"].as_f64().unwrap());
+    // Eq 3 is a harmonic (fuel-consumption) weighting.
+    let expect = 1.0 / (0.55 / ftp + 0.45 / hwy);
+    assert!((comb - expect).abs() < 1e-6 * comb, "{comb} vs {expect}");
+    assert!(v["shifts"]["udds"]["up"].as_u64().unwrap() > 0);
+    assert!(v["trace_miss_s"]["hwfet"].is_number());
+    let b = cafesim(&args);
+    assert_eq!(a.stdout, b.stdout, "same input, same bytes");
+}
+
+#[test]
+fn us06_and_a_user_trace_run() {
+    let o = cafesim(&["simulate", "examples/midsize_base.toml", "--procedure", "us06", "--json"]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["us06_mpg"].is_number());
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("ramp.csv");
+    std::fs::write(&trace, "time_s,speed_mph\n0,0\n10,30\n40,30\n50,0\n").unwrap();
+    let rec = dir.path().join("rec.csv");
+    let o = cafesim(&[
+        "simulate",
+        "examples/midsize_base.toml",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--record",
+        rec.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // 0.5·10 s·30 mph + 30 s·30 mph + 0.5·10 s·30 mph = 0.333 mi.
+    let d = v["cycles"][0]["distance_mi"].as_f64().unwrap();
+    assert!((d - 1.0 / 3.0).abs() < 0.005, "{d} mi");
+    let rows = std::fs::read_to_string(&rec).unwrap().lines().count();
+    assert_eq!(rows, 1 + 500, "header + one row per 0.1 s step");
+}
+
+#[test]
+fn bad_inputs_fail_with_a_message_naming_the_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "time_s,speed_mph\n0,0\n1,-5\n").unwrap();
+    let o = cafesim(&["simulate", "examples/midsize_base.toml", "--trace", bad.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("line 3") && err.contains("negative"), "{err}");
+    let car = dir.path().join("car.toml");
+    std::fs::write(&car, "class = \"midsize\"\n[engine]\ncatalog = \"eng01\"\nturbo = true\n[transmission]\ncatalog = \"6AU\"\n").unwrap();
+    let o = cafesim(&["simulate", car.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("turbo"));
+    let o = cafesim(&["simulate", "examples/midsize_base.toml", "--procedure", "nedc"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("epa2cycle"));
+}
+
+#[test]
+fn size_prints_the_binding_constraint() {
+    let o = cafesim(&["size", "examples/midsize_base.toml", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["binding"].is_string());
+    let p = v["engine_power_kw"].as_f64().unwrap();
+    // Mass follows the NA engine regression of the report.
+    assert!((v["engine_mass_kg"].as_f64().unwrap() - (0.494526 * p + 58.7248)).abs() < 1e-9);
+}
