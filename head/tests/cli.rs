@@ -9,16 +9,30 @@ fn repo() -> PathBuf {
 }
 
 fn cafesim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_cafesim")).args(args).current_dir(repo()).output().expect("runs")
+    Command::new(env!("CARGO_BIN_EXE_cafesim"))
+        .args(args)
+        .current_dir(repo())
+        .output()
+        .expect("runs")
 }
 
 #[test]
 fn simulate_json_has_the_procedure_figures_and_is_deterministic() {
-    let args = ["simulate", "examples/midsize_base.toml", "--procedure", "epa2cycle", "--json"];
+    let args = [
+        "simulate",
+        "examples/midsize_base.toml",
+        "--procedure",
+        "epa2cycle",
+        "--json",
+    ];
     let a = cafesim(&args);
     assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
     let v: serde_json::Value = serde_json::from_slice(&a.stdout).expect("one JSON object");
-    let (ftp, hwy, comb) = (v["ftp_mpg"].as_f64().unwrap(), v["hwfet_mpg"].as_f64().unwrap(), v["combined_mpg"].as_f64().unwrap());
+    let (ftp, hwy, comb) = (
+        v["ftp_mpg"].as_f64().unwrap(),
+        v["hwfet_mpg"].as_f64().unwrap(),
+        v["combined_mpg"].as_f64().unwrap(),
+    );
     // Eq 3 is a harmonic (fuel-consumption) weighting.
     let expect = 1.0 / (0.55 / ftp + 0.45 / hwy);
     assert!((comb - expect).abs() < 1e-6 * comb, "{comb} vs {expect}");
@@ -30,7 +44,13 @@ fn simulate_json_has_the_procedure_figures_and_is_deterministic() {
 
 #[test]
 fn us06_and_a_user_trace_run() {
-    let o = cafesim(&["simulate", "examples/midsize_base.toml", "--procedure", "us06", "--json"]);
+    let o = cafesim(&[
+        "simulate",
+        "examples/midsize_base.toml",
+        "--procedure",
+        "us06",
+        "--json",
+    ]);
     assert!(o.status.success());
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["us06_mpg"].is_number());
@@ -61,7 +81,12 @@ fn bad_inputs_fail_with_a_message_naming_the_problem() {
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.csv");
     std::fs::write(&bad, "time_s,speed_mph\n0,0\n1,-5\n").unwrap();
-    let o = cafesim(&["simulate", "examples/midsize_base.toml", "--trace", bad.to_str().unwrap()]);
+    let o = cafesim(&[
+        "simulate",
+        "examples/midsize_base.toml",
+        "--trace",
+        bad.to_str().unwrap(),
+    ]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("line 3") && err.contains("negative"), "{err}");
@@ -70,7 +95,12 @@ fn bad_inputs_fail_with_a_message_naming_the_problem() {
     let o = cafesim(&["simulate", car.to_str().unwrap()]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("turbo"));
-    let o = cafesim(&["simulate", "examples/midsize_base.toml", "--procedure", "nedc"]);
+    let o = cafesim(&[
+        "simulate",
+        "examples/midsize_base.toml",
+        "--procedure",
+        "nedc",
+    ]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("epa2cycle"));
 }
 
