@@ -266,6 +266,24 @@ impl Engine {
         self.bmep_pa(self.peak_torque_nm)
     }
 
+    /// Speed (rad/s) in `[w_lo, w_hi]` at which the engine makes power `p` (W) with the least fuel,
+    /// searched on `n` + 1 evenly spaced speeds; `w_lo` when no speed there can make it.
+    pub fn best_speed_for_power(&self, p: f64, w_lo: f64, w_hi: f64, n: usize) -> f64 {
+        let mut best = (f64::INFINITY, w_lo);
+        for i in 0..=n {
+            let w = w_lo + (w_hi - w_lo) * i as f64 / n as f64;
+            let t = p / w;
+            if t > self.wot_torque(w) {
+                continue;
+            }
+            let f = self.fuel_rate(w, t, false);
+            if f < best.0 {
+                best = (f, w);
+            }
+        }
+        best.1
+    }
+
     /// Engine speed (rad/s) of best efficiency at full load area, for the shift initializer.
     pub fn best_efficiency_speed(&self) -> f64 {
         self.map.best_efficiency_speed_radps()

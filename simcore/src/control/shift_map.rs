@@ -244,19 +244,10 @@ fn performance_upshift_speed(engine: &Engine, dl: Driveline<'_>, i: usize, w_max
 
 /// Speed (rad/s) at which the engine makes `fraction` of its peak power with the least fuel.
 fn light_load_best_speed(engine: &Engine, fraction: f64) -> f64 {
-    let p = engine.peak_power_w * fraction;
-    let (lo, hi) = (engine.idle_speed_radps, engine.max_speed_radps);
-    let mut best = (f64::INFINITY, engine.best_efficiency_speed());
-    for i in 0..=400 {
-        let w = lo + (hi - lo) * i as f64 / 400.0;
-        let t = p / w;
-        if t > engine.wot_torque(w) {
-            continue;
-        }
-        let f = engine.fuel_rate(w, t, false);
-        if f < best.0 {
-            best = (f, w);
-        }
-    }
-    best.1
+    engine.best_speed_for_power(
+        engine.peak_power_w * fraction,
+        engine.idle_speed_radps,
+        engine.max_speed_radps,
+        400,
+    )
 }

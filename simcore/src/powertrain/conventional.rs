@@ -518,20 +518,8 @@ fn best_efficiency_line(engine: &Engine) -> Result<Table1> {
     let mut speeds = Vec::with_capacity(n);
     for i in 0..n {
         let p = p_max * i as f64 / (n - 1) as f64 * 0.999;
-        let mut best = (f64::INFINITY, w_lo);
-        for s in 0..200 {
-            let w = w_lo + (w_hi - w_lo) * s as f64 / 199.0;
-            let t = p / w;
-            if t > engine.wot_torque(w) {
-                continue;
-            }
-            let f = engine.fuel_rate(w, t, false);
-            if f < best.0 {
-                best = (f, w);
-            }
-        }
+        speeds.push(engine.best_speed_for_power(p, w_lo, w_hi, 199));
         powers.push(p);
-        speeds.push(best.1);
     }
     powers[0] = 0.0;
     Table1::new("cvt best-efficiency line", powers, speeds)
