@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use serde_json::{json, Value};
 use simcore::cycle::{BuiltinCycle, DriveCycle};
-use simcore::procedures::{run_drive_cycle, run_two_cycle, Procedure};
+use simcore::procedures::{run_cycle, run_drive_cycle, run_two_cycle_traced, Procedure};
 use simcore::sim::{CycleResult, Trace};
 use simcore::sizing;
 use simcore::units::{mps_to_mph, M_PER_MILE};
@@ -127,7 +127,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<String> {
         let mut cycles: Vec<CycleResult> = Vec::new();
         match procedure {
             Procedure::Epa2Cycle => {
-                let r = run_two_cycle(&veh, a.step)?;
+                let (r, two_traces) = run_two_cycle_traced(&veh, a.step, record)?;
                 let _ = writeln!(
                     out,
                     "{}\nFTP (cold-corrected, Eq 1) {:.2} mpg  {:.3} gal/100mi  {:.2} L/100km  {:.1} gCO2/mi\nHWFET {:.2} mpg\ncombined (55/45) {:.2} mpg  {:.3} gal/100mi  {:.2} L/100km  {:.1} gCO2/mi",
@@ -154,13 +154,9 @@ pub fn simulate(a: &SimulateArgs) -> Result<String> {
                 obj["combined_co2_g_per_mi"] = json!(r.combined_co2_g_per_mi);
                 cycles.push(r.udds);
                 cycles.push(r.hwfet);
-                if record {
-                    for c in [BuiltinCycle::Udds, BuiltinCycle::Hwfet] {
-                        if let (_, Some(t)) = simcore::procedures::run_cycle(&veh, c, a.step, true)?
-                        {
-                            traces.push((c.to_string(), t));
-                        }
-                    }
+                if let Some((u, h)) = two_traces {
+                    traces.push((BuiltinCycle::Udds.to_string(), u));
+                    traces.push((BuiltinCycle::Hwfet.to_string(), h));
                 }
             }
             single => {
@@ -169,7 +165,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<String> {
                     Procedure::Hwfet => BuiltinCycle::Hwfet,
                     _ => BuiltinCycle::Us06,
                 };
-                let (r, t) = simcore::procedures::run_cycle(&veh, c, a.step, record)?;
+                let (r, t) = run_cycle(&veh, c, a.step, record)?;
                 obj[format!("{c}_mpg")] = json!(r.mpg);
                 if let Some(t) = t {
                     traces.push((c.to_string(), t));

@@ -9,7 +9,7 @@ fn main() {
     let veh = simcore::vehicle::build(&spec, path.parent().unwrap()).unwrap();
     let Powertrain::Conventional(c) = &veh.powertrain;
     let e = &c.engine;
-    println!("peak {:.1} kW at {:.0} rpm, peak torque {:.1}, idle {:.0} rpm, max {:.0} rpm, best-eff speed {:.0} rpm", e.peak_power_w/1e3, radps_to_rpm(e.peak_power_speed_radps), e.peak_torque_nm, radps_to_rpm(e.idle_speed_radps), radps_to_rpm(e.max_speed_radps), radps_to_rpm(e.best_efficiency_speed()));
+    println!("peak {:.1} kW at {:.0} rpm, peak torque {:.1}, idle {:.0} rpm, max {:.0} rpm, best-eff speed {:.0} rpm", e.peak_power_w/1e3, radps_to_rpm(e.peak_power_speed_radps), e.peak_torque_nm, radps_to_rpm(e.idle_speed_radps), radps_to_rpm(e.max_speed_radps), radps_to_rpm(e.map.best_efficiency_speed_radps()));
     println!("peak eff {:?}", e.map.peak_efficiency());
     for (i, (pr, (wu, wd))) in c
         .shift

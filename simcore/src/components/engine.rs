@@ -283,11 +283,6 @@ impl Engine {
         }
         best.1
     }
-
-    /// Engine speed (rad/s) of best efficiency at full load area, for the shift initializer.
-    pub fn best_efficiency_speed(&self) -> f64 {
-        self.map.best_efficiency_speed_radps()
-    }
 }
 
 /// Speed of peak power on a full-load curve, searched on a 1 rad/s grid up to the maximum speed.
@@ -302,4 +297,35 @@ fn peak_power_speed(wot: &Table1, max_speed: f64) -> f64 {
         w += 1.0;
     }
     best.1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Engine, EngineState};
+    use crate::catalog::engines;
+    use crate::units::rpm_to_radps;
+
+    #[test]
+    fn equations_1_6_and_7() {
+        let e = Engine::new(engines::map("eng01").unwrap()).unwrap();
+        let st = EngineState::default();
+        let w = rpm_to_radps(2000.0);
+        let (ctt, wot) = (e.ctt_torque(w), e.wot_torque(w));
+        // Eq 1: linear blend between the closed-throttle and full-load curves, and its inverse.
+        let t = e.torque_from_command(w, 0.25, &st);
+        assert!((t - (0.75 * ctt + 0.25 * wot)).abs() < 1e-12);
+        assert!((e.command_for_torque(w, t, &st) - 0.25).abs() < 1e-12);
+        // Eq 2 / 1a: no torque below the starting speed.
+        assert_eq!(
+            e.torque_from_command(0.4 * e.idle_speed_radps, 1.0, &st),
+            0.0
+        );
+        // Eq 6: between CTT and the map's lowest torque, fuel is proportional to (T − CTT).
+        let f0 = e.fuel_rate(w, 0.0, false);
+        let half = 0.5 * ctt;
+        assert!((e.fuel_rate(w, half, false) - 0.5 * f0).abs() < 1e-12 * f0.max(1.0));
+        assert_eq!(e.fuel_rate(w, ctt, false), 0.0);
+        // Eq 7: no fuel below the starting speed.
+        assert_eq!(e.fuel_rate(0.4 * e.idle_speed_radps, 50.0, false), 0.0);
+    }
 }

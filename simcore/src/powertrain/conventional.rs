@@ -38,6 +38,9 @@ pub struct Conventional {
     pub deac: DeacRule,
     /// CVT only: engine speed of best efficiency (rad/s) over output power (W).
     pub cvt_line: Option<Table1>,
+    /// Inertia turning at engine speed when the driveline is rigid (engine, converter, gearbox
+    /// input), kg·m².
+    j_engine_side_kgm2: f64,
 }
 
 /// State of a conventional powertrain between steps.
@@ -76,18 +79,24 @@ impl Conventional {
         final_drive: FinalDrive,
         shift: ShiftController,
     ) -> Result<Self> {
-        let lockup = LockupRule::for_gears(gearbox.n_gears().max(6));
-        let lockup = if gearbox.kind.is_cvt() {
-            lockup
+        // A CVT locks by vehicle speed; give it the six-gear rule's idle margin.
+        let lockup = LockupRule::for_gears(if gearbox.kind.is_cvt() {
+            6
         } else {
-            LockupRule::for_gears(gearbox.n_gears())
-        };
+            gearbox.n_gears()
+        });
         let cvt_line = if gearbox.kind.is_cvt() {
             Some(best_efficiency_line(&engine)?)
         } else {
             None
         };
+        let j_engine_side_kgm2 = engine.inertia_kgm2
+            + converter
+                .as_ref()
+                .map_or(0.0, |c| c.impeller_inertia_kgm2 + c.turbine_inertia_kgm2)
+            + gearbox.input_inertia_kgm2;
         Ok(Self {
+            j_engine_side_kgm2,
             engine,
             converter,
             gearbox,
@@ -144,15 +153,6 @@ impl Conventional {
         };
         st.w_e = w.max(self.engine.idle_speed_radps);
         st
-    }
-
-    /// Inertia turning at engine speed when the driveline is rigid (kg·m²).
-    fn j_engine_side(&self) -> f64 {
-        let tc = self
-            .converter
-            .as_ref()
-            .map_or(0.0, |c| c.impeller_inertia_kgm2 + c.turbine_inertia_kgm2);
-        self.engine.inertia_kgm2 + tc + self.gearbox.input_inertia_kgm2
     }
 
     /// One step of the controller and the plant.
@@ -231,7 +231,7 @@ impl Conventional {
         };
 
         // Wheel-force demand.
-        let j_es = self.j_engine_side();
+        let j_es = self.j_engine_side_kgm2;
         let m_eff = if st.locked {
             m_w + j_es * k_tot * k_tot / (r * r)
         } else {
@@ -240,7 +240,6 @@ impl Conventional {
         let f_res = f_drag + f_roll + f_grade;
         let f_dem = match demand {
             Demand::Acceleration(a) => m_eff * a + f_res,
-            Demand::Cruise => f_res,
             Demand::FullThrottle => f64::INFINITY,
         };
 
@@ -325,18 +324,10 @@ impl Conventional {
                 t_e = (t_acc + j_e * (idle - w_e) / dt)
                     .clamp(self.engine.ctt_torque(w_e), t_avail.max(0.0));
                 let w_n = w_e + (t_e - t_acc) * dt / j_e;
-                let cc = Ctx {
-                    braking: false,
-                    f_drag: 0.0,
-                    f_roll: 0.0,
-                    f_grade: 0.0,
-                    v: 0.0,
-                    ..c
-                };
                 out.engine_work_j = t_e * 0.5 * (w_e + w_n) * dt;
                 out.accessory_j = t_acc * 0.5 * (w_e + w_n) * dt;
                 out.engine_inertia_j = (t_e - t_acc) * 0.5 * (w_e + w_n) * dt;
-                out.v_next = cc.v;
+                out.v_next = 0.0;
                 w_n
             } else {
                 let w_t = w_kin;
@@ -361,7 +352,7 @@ impl Conventional {
                 w_n
             }
         } else {
-            self.launch_clutch(&c, st, demand, t_e, t_in_req, t_avail, &mut out)
+            self.launch_clutch(&c, st, demand, t_in_req, t_avail, &mut out)
         };
         let fuel_cut = fuel_cut && t_e <= self.engine.ctt_torque(w_e) + 1e-9;
 
@@ -414,7 +405,6 @@ impl Conventional {
         c: &Ctx,
         st: &mut ConvState,
         demand: Demand,
-        t_e_req: f64,
         t_in_req: f64,
         t_avail: f64,
         out: &mut StepOut,
@@ -451,7 +441,6 @@ impl Conventional {
             let t_e = (t_acc + t_inertia).clamp(self.engine.ctt_torque(w_e), t_avail.max(0.0));
             (t_e, 0.0)
         };
-        let _ = t_e_req;
         // Torque the engine cannot deliver leaves the engine speed short of its target.
         let w_next = w_e + (t_e - t_acc - t_clutch) * c.dt / j_e;
         coupling::clutch_slip(

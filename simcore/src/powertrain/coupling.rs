@@ -172,9 +172,7 @@ pub(crate) fn converter(
     out.converter_loss_j = (t_imp * w_mid - t_tur * w_t_mid) * c.dt;
     out.gearbox_loss_j = l_gb * w_t_mid * c.dt;
     out.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
-    // The turbine-side inertia is part of m_eff, so its kinetic energy is in vehicle_ke_j; the
-    // turbine torque used for the axle already excludes nothing, so the turbine power is the input
-    // of the gearbox and the vehicle side is booked from the axle torque.
+    // The turbine-side inertia is part of m_eff, so its kinetic energy is in vehicle_ke_j.
     book_vehicle(c, m_eff, t_axle, v_next, out);
 }
 

@@ -33,8 +33,6 @@ pub enum Demand {
     Acceleration(f64),
     /// Full accelerator pedal (performance tests); no shift-speed filter, performance shift speeds.
     FullThrottle,
-    /// Hold the current speed as closely as possible with the accelerator only (steady-state tests).
-    Cruise,
 }
 
 /// The vehicle body the powertrain drives.

@@ -9,7 +9,7 @@ use super::cold_start::ColdStart;
 use super::run_cycle;
 use crate::cycle::BuiltinCycle;
 use crate::error::{Error, Result};
-use crate::sim::CycleResult;
+use crate::sim::{CycleResult, Trace};
 use crate::units::{L_PER_GAL, M_PER_MILE};
 use crate::vehicle::Vehicle;
 
@@ -98,8 +98,17 @@ pub fn ftp_from_udds(
 
 /// Runs the two-cycle procedure at step `dt_s`.
 pub fn run_two_cycle(veh: &Vehicle, dt_s: f64) -> Result<TwoCycleResult> {
-    let (udds, _) = run_cycle(veh, BuiltinCycle::Udds, dt_s, false)?;
-    let (hwfet, _) = run_cycle(veh, BuiltinCycle::Hwfet, dt_s, false)?;
+    Ok(run_two_cycle_traced(veh, dt_s, false)?.0)
+}
+
+/// Runs the two-cycle procedure at step `dt_s`; with `record`, also returns the UDDS and HWFET traces.
+pub fn run_two_cycle_traced(
+    veh: &Vehicle,
+    dt_s: f64,
+    record: bool,
+) -> Result<(TwoCycleResult, Option<(Trace, Trace)>)> {
+    let (udds, udds_trace) = run_cycle(veh, BuiltinCycle::Udds, dt_s, record)?;
+    let (hwfet, hwfet_trace) = run_cycle(veh, BuiltinCycle::Hwfet, dt_s, record)?;
     let (_, density) = veh.powertrain.fuel_properties();
     let ftp = ftp_from_udds(
         &udds,
@@ -108,7 +117,8 @@ pub fn run_two_cycle(veh: &Vehicle, dt_s: f64) -> Result<TwoCycleResult> {
         ColdStart::for_engine(veh.turbo)?,
     )?;
     let combined = 0.55 * ftp.gal_per_100mi + 0.45 * hwfet.gal_per_100mi;
-    Ok(TwoCycleResult {
+    let traces = udds_trace.zip(hwfet_trace);
+    let result = TwoCycleResult {
         combined_l_per_100km: to_l_per_100km(combined),
         combined_mpg: 100.0 / combined,
         combined_co2_g_per_mi: 0.55 * ftp.co2_g_per_mi + 0.45 * hwfet.co2_g_per_mi,
@@ -116,5 +126,6 @@ pub fn run_two_cycle(veh: &Vehicle, dt_s: f64) -> Result<TwoCycleResult> {
         udds,
         ftp,
         hwfet,
-    })
+    };
+    Ok((result, traces))
 }

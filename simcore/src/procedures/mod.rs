@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 use crate::sim::{simulate, CycleResult, SimOptions, Trace};
 use crate::vehicle::Vehicle;
 
-pub use epa_two_cycle::{run_two_cycle, FtpResult, TwoCycleResult};
+pub use epa_two_cycle::{run_two_cycle, run_two_cycle_traced, FtpResult, TwoCycleResult};
 
 /// A procedure the command line and the head can ask for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -179,10 +179,7 @@ impl VehicleSpec {
 
     /// Reads and parses a file.
     pub fn from_path(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            path: path.to_path_buf(),
-            source: e,
-        })?;
+        let text = crate::error::read_text(path)?;
         Self::from_toml_str(&path.display().to_string(), &text)
     }
 

@@ -227,10 +227,7 @@ impl EngineMap {
 
     /// Reads a measured map from a CSV file; the map is named after the file stem.
     pub fn from_csv_path(path: &Path) -> Result<EngineMap> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::error::read_text(path)?;
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
