@@ -1,8 +1,9 @@
 //! Interpolation tables built once per vehicle and read inside the time-step loop without allocating.
 //!
 //! Axes are strictly increasing `Vec<f64>`; look-ups clamp to the axis ends (no extrapolation), so a
-//! query outside the table returns the edge value. Index search is a binary search over the axis
-//! (axes here have at most a few dozen points).
+//! query outside the table returns the edge value. An evenly spaced axis is located in O(1); an
+//! uneven one through a bucket index built once (one bucket per smallest cell), then at most a
+//! step or two of forward scan.
 
 use crate::error::{Error, Result};
 
@@ -10,8 +11,14 @@ use crate::error::{Error, Result};
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
     pts: Vec<f64>,
+    /// `1 / (pts[i+1] − pts[i])` per cell.
+    inv_dx: Vec<f64>,
     /// `Some(1/h)` when the points are evenly spaced by `h` (to 1e-9 relative), for an O(1) look-up.
     inv_step: Option<f64>,
+    /// Uneven axes: for each of `bucket.len()` equal slices of the range, the cell holding its start.
+    bucket: Vec<u32>,
+    /// Buckets per unit of x.
+    inv_bucket: f64,
 }
 
 impl Axis {
@@ -43,7 +50,29 @@ impl Axis {
             .enumerate()
             .all(|(i, &p)| (p - (pts[0] + h * i as f64)).abs() <= 1e-9 * h.abs().max(1.0));
         let inv_step = uniform.then_some(1.0 / h);
-        Ok(Self { pts, inv_step })
+        let inv_dx = pts.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        let (bucket, inv_bucket) = if uniform {
+            (Vec::new(), 0.0)
+        } else {
+            // One bucket per smallest cell (at most 4096), so the scan takes at most one step.
+            let span = pts[pts.len() - 1] - pts[0];
+            let min_dx = pts.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+            let nb = ((span / min_dx).ceil() as usize).clamp(pts.len(), 4096);
+            let b = (0..nb)
+                .map(|j| {
+                    let x = pts[0] + span * j as f64 / nb as f64;
+                    (pts.partition_point(|&v| v <= x).max(1) - 1).min(pts.len() - 2) as u32
+                })
+                .collect();
+            (b, nb as f64 / span)
+        };
+        Ok(Self {
+            pts,
+            inv_dx,
+            inv_step,
+            bucket,
+            inv_bucket,
+        })
     }
 
     /// The axis points.
@@ -72,11 +101,12 @@ impl Axis {
     }
 
     /// Lower cell index `i` and fraction `f` in [0, 1] with `x ≈ pts[i] + f (pts[i+1] - pts[i])`, clamped.
-    #[inline]
+    #[inline(always)]
     pub fn locate(&self, x: f64) -> (usize, f64) {
         let p = &self.pts;
         let n = p.len();
-        if x.is_nan() || x <= p[0] {
+        // `!(x > p[0])` also sends NaN to the first cell.
+        if !(x > p[0]) {
             return (0, 0.0);
         }
         if x >= p[n - 1] {
@@ -84,11 +114,18 @@ impl Axis {
         }
         let i = match self.inv_step {
             Some(inv) => (((x - p[0]) * inv) as usize).min(n - 2),
-            // partition_point gives the first index with p[idx] > x; x lies in [p[idx-1], p[idx]).
-            None => p.partition_point(|&v| v <= x) - 1,
+            None => {
+                // The bucket gives the cell of the bucket's start (≤ x); scan forward to the cell
+                // with p[i] ≤ x < p[i+1].
+                let j = (((x - p[0]) * self.inv_bucket) as usize).min(self.bucket.len() - 1);
+                let mut i = self.bucket[j] as usize;
+                while i + 2 < n && p[i + 1] <= x {
+                    i += 1;
+                }
+                i
+            }
         };
-        let f = (x - p[i]) / (p[i + 1] - p[i]);
-        (i, f)
+        (i, (x - p[i]) * self.inv_dx[i])
     }
 }
 
@@ -111,6 +148,22 @@ impl Table1 {
     #[inline]
     pub fn at(&self, x: f64) -> f64 {
         let (i, f) = self.x.locate(x);
+        self.at_located(i, f)
+    }
+
+    /// Value and slope `dy/dx` at `x` (slope 0 outside the axis, where the table is clamped).
+    #[inline]
+    pub fn value_and_slope(&self, x: f64) -> (f64, f64) {
+        let (i, f) = self.x.locate(x);
+        let dy = self.y[i + 1] - self.y[i];
+        let inside = x > self.x.first() && x < self.x.last();
+        let slope = if inside { dy * self.x.inv_dx[i] } else { 0.0 };
+        (self.y[i] + f * dy, slope)
+    }
+
+    /// Value at a location found on this table's axis (or an identical one) by [`Axis::locate`].
+    #[inline]
+    pub fn at_located(&self, i: usize, f: f64) -> f64 {
         self.y[i] + f * (self.y[i + 1] - self.y[i])
     }
 
@@ -146,6 +199,12 @@ impl Table2 {
     #[inline]
     pub fn at(&self, x: f64, y: f64) -> f64 {
         let (i, fx) = self.x.locate(x);
+        self.at_x_located(i, fx, y)
+    }
+
+    /// Bilinear value with `x` already located on this table's first axis (or an identical one).
+    #[inline]
+    pub fn at_x_located(&self, i: usize, fx: f64, y: f64) -> f64 {
         let (j, fy) = self.y.locate(y);
         let ny = self.y.len();
         let z00 = self.z[i * ny + j];

@@ -77,6 +77,22 @@ pub struct Engine {
     pub peak_power_speed_radps: f64,
 }
 
+/// The torque curves at one engine speed, read with a single look-up of the speed axis (the map's
+/// curves and its fuel table share that axis).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Curves {
+    /// Speed (rad/s).
+    pub w: f64,
+    /// Steady full-load torque (N·m); zero above the maximum speed.
+    pub wot: f64,
+    /// Naturally aspirated line (N·m), at most `wot`.
+    pub na: f64,
+    /// Closed-throttle torque (N·m).
+    pub ctt: f64,
+    cell: usize,
+    frac: f64,
+}
+
 /// Per-step engine state carried between steps.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EngineState {
@@ -142,34 +158,56 @@ impl Engine {
         })
     }
 
+    /// The torque curves at speed `w`.
+    #[inline]
+    pub fn curves(&self, w: f64) -> Curves {
+        let (cell, frac) = self.wot.axis().locate(w);
+        let wot = if w > self.max_speed_radps {
+            0.0
+        } else {
+            self.wot.at_located(cell, frac)
+        };
+        Curves {
+            w,
+            wot,
+            na: self.na.at_located(cell, frac).min(wot),
+            ctt: self.ctt.at_located(cell, frac),
+            cell,
+            frac,
+        }
+    }
+
     /// Steady-state full-load torque (N·m) at speed `w`.
     #[inline]
     pub fn wot_torque(&self, w: f64) -> f64 {
-        if w > self.max_speed_radps {
-            return 0.0;
-        }
-        self.wot.at(w)
+        self.curves(w).wot
     }
 
     /// Naturally aspirated torque line (N·m); equals WOT for NA engines.
     #[inline]
     pub fn na_torque(&self, w: f64) -> f64 {
-        self.na.at(w).min(self.wot_torque(w))
+        self.curves(w).na
     }
 
     /// Closed-throttle (motoring) torque (N·m, ≤ 0).
     #[inline]
     pub fn ctt_torque(&self, w: f64) -> f64 {
-        self.ctt.at(w)
+        self.curves(w).ctt
     }
 
     /// Torque available now (N·m): full load for NA engines; for turbo engines the NA line plus the
     /// boost torque built so far.
     #[inline]
     pub fn available_torque(&self, w: f64, st: &EngineState) -> f64 {
+        self.available_at(&self.curves(w), st)
+    }
+
+    /// [`Self::available_torque`] from curves already read.
+    #[inline]
+    pub fn available_at(&self, c: &Curves, st: &EngineState) -> f64 {
         match self.turbo {
-            None => self.wot_torque(w),
-            Some(_) => (self.na_torque(w) + st.boost_torque_nm).min(self.wot_torque(w)),
+            None => c.wot,
+            Some(_) => (c.na + st.boost_torque_nm).min(c.wot),
         }
     }
 
@@ -200,11 +238,16 @@ impl Engine {
     /// once when less is asked (the throttle/wastegate open instantly).
     #[inline]
     pub fn update_turbo(&self, w: f64, t_req: f64, dt: f64, st: &mut EngineState) {
+        self.update_turbo_at(&self.curves(w), t_req, dt, st);
+    }
+
+    /// [`Self::update_turbo`] from curves already read.
+    #[inline]
+    pub fn update_turbo_at(&self, c: &Curves, t_req: f64, dt: f64, st: &mut EngineState) {
         if let Some(lag) = self.turbo {
-            let target =
-                (t_req - self.na_torque(w)).clamp(0.0, self.wot_torque(w) - self.na_torque(w));
+            let target = (t_req - c.na).clamp(0.0, c.wot - c.na);
             if target > st.boost_torque_nm {
-                let a = dt / (lag.tau_at(w) + dt);
+                let a = dt / (lag.tau_at(c.w) + dt);
                 st.boost_torque_nm += a * (target - st.boost_torque_nm);
             } else {
                 st.boost_torque_nm = target;
@@ -231,7 +274,13 @@ impl Engine {
     /// below the starting speed there is no fuel (Eq 7).
     #[inline]
     pub fn fuel_rate(&self, w: f64, t: f64, deac: bool) -> f64 {
-        if w < self.starting_speed_radps {
+        self.fuel_rate_at(&self.curves(w), t, deac)
+    }
+
+    /// [`Self::fuel_rate`] from curves already read.
+    #[inline]
+    pub fn fuel_rate_at(&self, c: &Curves, t: f64, deac: bool) -> f64 {
+        if c.w < self.starting_speed_radps {
             return 0.0;
         }
         let table = match (&self.deac_fuel, deac) {
@@ -239,10 +288,10 @@ impl Engine {
             _ => &self.fuel,
         };
         if t >= self.min_map_torque_nm {
-            return table.at(w, t);
+            return table.at_x_located(c.cell, c.frac, t);
         }
-        let ctt = self.ctt_torque(w);
-        let at_min = table.at(w, self.min_map_torque_nm);
+        let ctt = c.ctt;
+        let at_min = table.at_x_located(c.cell, c.frac, self.min_map_torque_nm);
         if t <= ctt || self.min_map_torque_nm - ctt <= 1e-9 {
             return 0.0;
         }

@@ -112,14 +112,24 @@ impl TorqueConverter {
         }
     }
 
-    /// Derivative of the impeller torque with respect to impeller speed at fixed turbine speed,
-    /// by a central difference (used by the implicit impeller-speed update).
+    /// Impeller torque (N·m) and its derivative with respect to impeller speed at fixed turbine
+    /// speed, analytically from the piecewise-linear capacity curve (used by the implicit update):
+    /// with `T = (ω/CF(SR))²`, `SR = ω_t/ω`: `dT/dω = 2ω/CF² + 2·CF'·ω_t/CF³`; in overrun
+    /// `T = −(ω_t/CF(ω/ω_t))²`: `dT/dω = 2·CF'·ω_t/CF³`.
     #[inline]
-    pub fn d_impeller_torque_d_speed(&self, w_imp: f64, w_tur: f64) -> f64 {
-        let h = 0.05;
-        let (a, _) = self.coupling_torques(w_imp + h, w_tur);
-        let (b, _) = self.coupling_torques((w_imp - h).max(0.0), w_tur);
-        (a - b) / (w_imp + h - (w_imp - h).max(0.0))
+    pub fn impeller_torque_and_slope(&self, w_imp: f64, w_tur: f64) -> (f64, f64) {
+        if w_imp >= w_tur {
+            if w_imp <= 1e-6 {
+                return (0.0, 0.0);
+            }
+            let (cf, dcf) = self.capacity.value_and_slope((w_tur / w_imp).max(0.0));
+            let t = (w_imp / cf) * (w_imp / cf);
+            (t, 2.0 * w_imp / (cf * cf) + 2.0 * dcf * w_tur / (cf * cf * cf))
+        } else {
+            let (cf, dcf) = self.capacity.value_and_slope((w_imp / w_tur).max(0.0));
+            let t = (w_tur / cf) * (w_tur / cf);
+            (-t, 2.0 * dcf * w_tur / (cf * cf * cf))
+        }
     }
 
     /// Solves the impeller (engine) speed at the end of a step, implicitly:
@@ -127,7 +137,7 @@ impl TorqueConverter {
     /// stays stable at the 0.1 s step where the explicit form would oscillate). `t_net` is the engine
     /// torque less accessories; `j` the engine-side inertia. Returns the new impeller speed, ≥ 0.
     pub fn solve_impeller_speed(&self, w0: f64, w_tur: f64, t_net: f64, j: f64, dt: f64) -> f64 {
-        let f = |w: f64| j * (w - w0) / dt - t_net + self.coupling_torques(w, w_tur).0;
+        let f = |w: f64| j * (w - w0) / dt - t_net + self.impeller_torque_and_slope(w, w_tur).0;
         // f is increasing in w: bracket the root and refine by Newton steps kept inside the bracket.
         let mut lo = 0.0_f64;
         let mut hi = (w0 + dt * t_net.abs() / j).max(w_tur).max(w0) + 50.0;
@@ -139,7 +149,8 @@ impl TorqueConverter {
         }
         let mut w = w0.clamp(lo, hi);
         for _ in 0..30 {
-            let fw = f(w);
+            let (t_imp, slope) = self.impeller_torque_and_slope(w, w_tur);
+            let fw = j * (w - w0) / dt - t_net + t_imp;
             if fw.abs() < 1e-9 {
                 break;
             }
@@ -148,7 +159,7 @@ impl TorqueConverter {
             } else {
                 lo = w;
             }
-            let d = j / dt + self.d_impeller_torque_d_speed(w, w_tur);
+            let d = j / dt + slope;
             let mut next = w - fw / d;
             if !(next > lo && next < hi) {
                 next = 0.5 * (lo + hi);

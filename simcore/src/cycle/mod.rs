@@ -273,6 +273,17 @@ pub struct SampledCycle {
     pub phases: Vec<Phase>,
 }
 
+/// A look-ahead offset on a sampled trace: `steps` whole steps plus `frac` of one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LookAhead {
+    /// The look-ahead time (s).
+    pub seconds: f64,
+    /// Whole steps.
+    pub steps: usize,
+    /// Fraction of a step, in [0, 1).
+    pub frac: f64,
+}
+
 impl SampledCycle {
     /// Number of points (`n + 1` for `n` steps).
     pub fn len(&self) -> usize {
@@ -292,6 +303,32 @@ impl SampledCycle {
     /// Distance (m): trapezoidal integral of speed over the points.
     pub fn distance_m(&self) -> f64 {
         trapezoid(&self.time_s, &self.speed_mps)
+    }
+
+    /// A look-ahead time split once into whole steps and a fraction of a step, for
+    /// [`Self::speed_ahead_by`] inside the step loop.
+    pub fn look_ahead(&self, lookahead_s: f64) -> LookAhead {
+        let x = if lookahead_s.is_finite() && lookahead_s > 0.0 && self.dt_s > 0.0 {
+            lookahead_s / self.dt_s
+        } else {
+            0.0
+        };
+        let steps = x.floor();
+        LookAhead { seconds: lookahead_s, steps: steps as usize, frac: x - steps }
+    }
+
+    /// [`Self::speed_ahead`] with a precomputed look-ahead: on the evenly spaced part of the trace it
+    /// interpolates between two samples at a fixed offset; near the (possibly shorter) last interval
+    /// it takes the general path.
+    #[inline]
+    pub fn speed_ahead_by(&self, k: usize, la: &LookAhead) -> f64 {
+        let i = k + la.steps;
+        if i + 2 < self.speed_mps.len() {
+            let v = &self.speed_mps;
+            v[i] + la.frac * (v[i + 1] - v[i])
+        } else {
+            self.speed_ahead(k, la.seconds)
+        }
     }
 
     /// Trace speed (m/s) at `t_k + lookahead_s`, linear between samples and clamped to the ends; `k` past
@@ -494,6 +531,20 @@ mod tests {
                 s.distance_m(),
                 c.distance_m()
             );
+        }
+    }
+
+    #[test]
+    fn precomputed_look_ahead_agrees_with_the_general_one() {
+        // UDDS at 0.3 s: 1369 s is no multiple of 0.3, so the last interval is shorter and the
+        // general path must take over there.
+        let s = DriveCycle::builtin(BuiltinCycle::Udds).resample(0.3).unwrap();
+        for la_s in [0.0, 0.45, 0.7, 1.0, 2.9] {
+            let la = s.look_ahead(la_s);
+            for k in 0..s.len() {
+                let (a, b) = (s.speed_ahead_by(k, &la), s.speed_ahead(k, la_s));
+                assert!((a - b).abs() < 1e-9, "k {k}, look-ahead {la_s}: {a} vs {b}");
+            }
         }
     }
 

@@ -246,6 +246,7 @@ impl Conventional {
         // Engine torque request at the gearbox input.
         let w_e = st.w_e;
         let t_acc = body.accessories.engine_torque(w_e);
+        let cv = self.engine.curves(w_e);
         let tr = match (&self.converter, st.locked) {
             (Some(tc), false) if w_e > 1.0 => tc.torque_ratio(w_kin / w_e),
             _ => 1.0,
@@ -257,13 +258,13 @@ impl Conventional {
             t_wheel * ETA_ESTIMATE / (k_tot * tr)
         };
         let t_req = t_in_req + t_acc;
-        self.engine.update_turbo(
-            w_e,
+        self.engine.update_turbo_at(
+            &cv,
             if full { f64::INFINITY } else { t_req },
             dt,
             &mut st.eng,
         );
-        let t_avail = self.engine.available_torque(w_e, &st.eng);
+        let t_avail = self.engine.available_at(&cv, &st.eng);
 
         // Brake and fuel cut-off: the engine gives at least zero brake torque when fuelled, and its
         // closed-throttle torque when the fuel is cut.
@@ -274,11 +275,7 @@ impl Conventional {
             && st.brake_time_s >= self.fuel_cut.min_brake_time_s
             && w_e > self.fuel_cut.min_speed_radps
             && (st.locked || !has_tc);
-        let t_min = if fuel_cut {
-            self.engine.ctt_torque(w_e)
-        } else {
-            0.0
-        };
+        let t_min = if fuel_cut { cv.ctt } else { 0.0 };
         // Traction control: the engine torque is held to what the tyres can pass to the road.
         let t_traction = body.wheel.traction_force(m) * r / (k_tot * ETA_ESTIMATE * tr) + t_acc;
         let t_top = t_avail.min(t_traction).max(t_min);
@@ -321,8 +318,7 @@ impl Conventional {
             let j_ts = tc.turbine_inertia_kgm2 + self.gearbox.input_inertia_kgm2;
             if idling {
                 // Report Mode 1 (idle): the converter transmits nothing; the governor holds idle.
-                t_e = (t_acc + j_e * (idle - w_e) / dt)
-                    .clamp(self.engine.ctt_torque(w_e), t_avail.max(0.0));
+                t_e = (t_acc + j_e * (idle - w_e) / dt).clamp(cv.ctt, t_avail.max(0.0));
                 let w_n = w_e + (t_e - t_acc) * dt / j_e;
                 out.engine_work_j = t_e * 0.5 * (w_e + w_n) * dt;
                 out.accessory_j = t_acc * 0.5 * (w_e + w_n) * dt;
@@ -354,13 +350,13 @@ impl Conventional {
         } else {
             self.launch_clutch(&c, st, demand, t_in_req, t_avail, &mut out)
         };
-        let fuel_cut = fuel_cut && t_e <= self.engine.ctt_torque(w_e) + 1e-9;
+        let fuel_cut = fuel_cut && t_e <= cv.ctt + 1e-9;
 
         // Cylinder deactivation and fuel.
         let load = self.engine.bmep_pa(t_e) / self.engine.max_bmep_pa();
         if self.engine.has_deac() {
-            let saves =
-                self.engine.fuel_rate(w_e, t_e, true) < self.engine.fuel_rate(w_e, t_e, false);
+            let saves = self.engine.fuel_rate_at(&cv, t_e, true)
+                < self.engine.fuel_rate_at(&cv, t_e, false);
             let can = self.engine.deac_can_make(w_e, t_e);
             st.deac = !fuel_cut
                 && self
@@ -370,7 +366,7 @@ impl Conventional {
         out.fuel_kg = if fuel_cut {
             0.0
         } else {
-            self.engine.fuel_rate(w_e, t_e, st.deac) * dt
+            self.engine.fuel_rate_at(&cv, t_e, st.deac) * dt
         };
 
         st.w_e = w_next;
@@ -378,7 +374,7 @@ impl Conventional {
         st.pedal = if full {
             1.0
         } else {
-            (t_e.max(0.0) / self.engine.wot_torque(w_e).max(1.0)).min(1.0)
+            (t_e.max(0.0) / cv.wot.max(1.0)).min(1.0)
         };
         out.engine_speed_radps = w_next;
         out.engine_torque_nm = t_e;

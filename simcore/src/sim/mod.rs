@@ -31,7 +31,7 @@ pub fn simulate(
     let mut acc = summary::Accumulator::new(cyc.phases.len());
     let mut trace = opts.record_trace.then(|| Trace::with_capacity(n));
     let band = veh.driver.miss_band_mps;
-    let la = veh.driver.lookahead_s;
+    let la = cyc.look_ahead(veh.driver.lookahead_s);
     let mut v = cyc.speed_mps[0];
     let mut phase = 0;
     for k in 0..n.saturating_sub(1) {
@@ -40,7 +40,7 @@ pub fn simulate(
             &mut drv,
             v,
             cyc.speed_mps[k],
-            cyc.speed_ahead(k, la),
+            cyc.speed_ahead_by(k, &la),
             dt,
         );
         let env = StepEnv {
