@@ -56,7 +56,10 @@ impl Axis {
         } else {
             // One bucket per smallest cell (at most 4096), so the scan takes at most one step.
             let span = pts[pts.len() - 1] - pts[0];
-            let min_dx = pts.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+            let min_dx = pts
+                .windows(2)
+                .map(|w| w[1] - w[0])
+                .fold(f64::INFINITY, f64::min);
             let nb = ((span / min_dx).ceil() as usize).clamp(pts.len(), 4096);
             let b = (0..nb)
                 .map(|j| {
@@ -105,8 +108,7 @@ impl Axis {
     pub fn locate(&self, x: f64) -> (usize, f64) {
         let p = &self.pts;
         let n = p.len();
-        // `!(x > p[0])` also sends NaN to the first cell.
-        if !(x > p[0]) {
+        if x.is_nan() || x <= p[0] {
             return (0, 0.0);
         }
         if x >= p[n - 1] {

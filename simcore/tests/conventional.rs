@@ -233,8 +233,9 @@ fn midsize_base_sizes_to_table_73() {
     let spec = VehicleSpec::from_path(&examples().join("midsize_base.toml")).unwrap();
     let r = size(&spec, &examples()).unwrap();
     assert!(r.iterations.len() <= 10);
+    // Table 73, midsize base: 9 s for both; 0-60 mph within 0.1 s.
     assert!(
-        (r.zero_to_sixty_s - 9.0).abs() <= 0.1 || r.zero_to_sixty_s < 9.0,
+        (r.zero_to_sixty_s - 9.0).abs() <= 0.1,
         "0-60 {} s",
         r.zero_to_sixty_s
     );

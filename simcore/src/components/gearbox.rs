@@ -87,7 +87,7 @@ impl ShiftDynamics {
 #[derive(Debug, Clone)]
 enum Loss {
     Geared(Table3),
-    Cvt(CvtLossModel),
+    Cvt(Box<CvtLossModel>),
 }
 
 /// The gearbox plant.
@@ -145,7 +145,12 @@ impl Gearbox {
                         "a CVT takes [ratio_max, ratio_min] with ratio_max > ratio_min",
                     ));
                 }
-                Loss::Cvt(CvtLossModel::new(k, ratios[1], ratios[0], rated_torque_nm)?)
+                Loss::Cvt(Box::new(CvtLossModel::new(
+                    k,
+                    ratios[1],
+                    ratios[0],
+                    rated_torque_nm,
+                )?))
             }
             _ => {
                 if ratios.windows(2).any(|w| w[1] >= w[0]) {

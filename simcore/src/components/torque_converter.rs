@@ -124,7 +124,10 @@ impl TorqueConverter {
             }
             let (cf, dcf) = self.capacity.value_and_slope((w_tur / w_imp).max(0.0));
             let t = (w_imp / cf) * (w_imp / cf);
-            (t, 2.0 * w_imp / (cf * cf) + 2.0 * dcf * w_tur / (cf * cf * cf))
+            (
+                t,
+                2.0 * w_imp / (cf * cf) + 2.0 * dcf * w_tur / (cf * cf * cf),
+            )
         } else {
             let (cf, dcf) = self.capacity.value_and_slope((w_imp / w_tur).max(0.0));
             let t = (w_tur / cf) * (w_tur / cf);

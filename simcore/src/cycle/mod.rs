@@ -314,7 +314,11 @@ impl SampledCycle {
             0.0
         };
         let steps = x.floor();
-        LookAhead { seconds: lookahead_s, steps: steps as usize, frac: x - steps }
+        LookAhead {
+            seconds: lookahead_s,
+            steps: steps as usize,
+            frac: x - steps,
+        }
     }
 
     /// [`Self::speed_ahead`] with a precomputed look-ahead: on the evenly spaced part of the trace it
@@ -538,7 +542,9 @@ mod tests {
     fn precomputed_look_ahead_agrees_with_the_general_one() {
         // UDDS at 0.3 s: 1369 s is no multiple of 0.3, so the last interval is shorter and the
         // general path must take over there.
-        let s = DriveCycle::builtin(BuiltinCycle::Udds).resample(0.3).unwrap();
+        let s = DriveCycle::builtin(BuiltinCycle::Udds)
+            .resample(0.3)
+            .unwrap();
         for la_s in [0.0, 0.45, 0.7, 1.0, 2.9] {
             let la = s.look_ahead(la_s);
             for k in 0..s.len() {

@@ -1,6 +1,7 @@
-//! Performance tests (report "Vehicle Powertrain Sizing Algorithms"): full-pedal acceleration
-//! 0-60 mph timed from initial vehicle movement (the clock starts after 1 ft), 50-80 mph passing,
-//! 0-30 mph; the highest speed sustained on a grade (gradeability, at a given mass) and top speed.
+//! Performance tests (report "Vehicle Powertrain Sizing Algorithms"): one full-pedal acceleration
+//! from standstill gives 0-60 mph timed from initial vehicle movement (the clock starts after 1 ft),
+//! 0-30 mph, and the 50-80 mph passing time within the same run; a rolling start at any speed is also
+//! available; the highest speed sustained on a grade (gradeability, at a given mass) and top speed.
 //!
 //! Accelerations are simulated with the same plant and controller as the cycles, at full pedal
 //! (performance shift speeds, no shift-speed filter). Steady speeds are found from the full-load
@@ -33,7 +34,84 @@ pub struct PerformanceResult {
     pub top_speed_mph: f64,
 }
 
-/// Time (s) to accelerate at full pedal from `v0` to `v1` (m/s). From standstill with `ivm`, the
+/// The acceleration times of one full-pedal run from standstill (s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AccelerationTimes {
+    /// 0-30 mph from initial vehicle movement.
+    pub zero_to_thirty_s: f64,
+    /// 0-60 mph from initial vehicle movement.
+    pub zero_to_sixty_s: f64,
+    /// 50-80 mph within the same run.
+    pub fifty_to_eighty_s: f64,
+}
+
+/// One full-pedal run from standstill to 80 mph, timed as Autonomie's performance test does: the
+/// clock starts after 1 ft of movement (IVM) for 0-30 and 0-60, and the 50-80 mph passing time is
+/// read in the same run, so no kick-down from a cruising gear enters it.
+pub fn acceleration_times(veh: &Vehicle) -> Result<AccelerationTimes> {
+    let marks = [
+        mph_to_mps(30.0),
+        mph_to_mps(50.0),
+        mph_to_mps(60.0),
+        mph_to_mps(80.0),
+    ];
+    let t = crossing_times(veh, &marks)?;
+    Ok(AccelerationTimes {
+        zero_to_thirty_s: t.1[0] - t.0,
+        zero_to_sixty_s: t.1[2] - t.0,
+        fifty_to_eighty_s: t.1[3] - t.1[1],
+    })
+}
+
+/// Full pedal from standstill: the IVM time and the time each speed of `marks` (increasing, m/s)
+/// is first reached, interpolated within the step.
+fn crossing_times(veh: &Vehicle, marks: &[f64; 4]) -> Result<(f64, [f64; 4])> {
+    let test = format!("0-{:.0} mph", mps_to_mph(marks[3]));
+    let mut st = veh.powertrain.initial_state();
+    let dt = PERFORMANCE_STEP_S;
+    let (mut t, mut x, mut v) = (0.0_f64, 0.0_f64, 0.0_f64);
+    let mut t_ivm = None;
+    let mut times = [f64::NAN; 4];
+    let mut next = 0;
+    while t < MAX_TIME_S {
+        let out = veh.powertrain.step(
+            &veh.body,
+            &mut st,
+            Demand::FullThrottle,
+            &StepEnv { v, grade: 0.0, dt },
+        );
+        if !out.v_next.is_finite() {
+            return Err(Error::Performance {
+                test,
+                reason: format!("non-finite speed at t = {t:.2} s"),
+            });
+        }
+        let x_next = x + 0.5 * (v + out.v_next) * dt;
+        if t_ivm.is_none() && x_next >= M_PER_FT {
+            t_ivm = Some(t + (M_PER_FT - x) / (x_next - x).max(1e-12) * dt);
+        }
+        while next < marks.len() && out.v_next >= marks[next] {
+            times[next] = t + (marks[next] - v) / (out.v_next - v).max(1e-12) * dt;
+            next += 1;
+        }
+        if next == marks.len() {
+            return Ok((t_ivm.unwrap_or(0.0), times));
+        }
+        t += dt;
+        x = x_next;
+        v = out.v_next;
+    }
+    Err(Error::Performance {
+        test,
+        reason: format!(
+            "the vehicle reaches only {:.1} mph after {MAX_TIME_S} s at full pedal",
+            mps_to_mph(v)
+        ),
+    })
+}
+
+/// Time (s) to accelerate at full pedal from `v0` to `v1` (m/s), from a steady start in the gear the
+/// economical map holds (a rolling start kicks down first). From standstill with `ivm`, the
 /// clock starts once the vehicle has moved 1 ft.
 pub fn acceleration_time(veh: &Vehicle, v0: f64, v1: f64, ivm: bool) -> Result<f64> {
     let test = format!("{:.0}-{:.0} mph", mps_to_mph(v0), mps_to_mph(v1));
@@ -135,10 +213,11 @@ pub fn max_steady_speed(veh: &Vehicle, grade: f64, mass_kg: f64) -> f64 {
 
 /// Runs every performance test; gradeability at the vehicle's GVWR.
 pub fn run_performance(veh: &Vehicle) -> Result<PerformanceResult> {
+    let times = acceleration_times(veh)?;
     Ok(PerformanceResult {
-        zero_to_sixty_s: acceleration_time(veh, 0.0, mph_to_mps(60.0), true)?,
-        zero_to_thirty_s: acceleration_time(veh, 0.0, mph_to_mps(30.0), true)?,
-        fifty_to_eighty_s: acceleration_time(veh, mph_to_mps(50.0), mph_to_mps(80.0), false)?,
+        zero_to_sixty_s: times.zero_to_sixty_s,
+        zero_to_thirty_s: times.zero_to_thirty_s,
+        fifty_to_eighty_s: times.fifty_to_eighty_s,
         grade_6pct_speed_mph: mps_to_mph(max_steady_speed(veh, 0.06, veh.masses.gvwr_kg)),
         top_speed_mph: mps_to_mph(max_steady_speed(veh, 0.0, veh.body.chassis.mass_kg)),
     })

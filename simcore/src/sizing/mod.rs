@@ -3,7 +3,8 @@
 //! targets, and 6 % grade at 65 mph at GVWR — iterating engine power and the mass it implies (engine
 //! mass regression, GVWR = 1.224 × curb + 279.59).
 //!
-//! First the power needed for gradeability is found (a bisection on the steady full-load force
+//! Both accelerations are read from one full-pedal run from standstill
+//! ([`acceleration_times`]). First the power needed for gradeability is found (a bisection on the steady full-load force
 //! balance at GVWR), then the acceleration loop runs: each iteration rebuilds the vehicle at the
 //! current power, simulates both accelerations, and moves the power by a secant step on
 //! `log(time / target)` against `log(power)` (the first step assumes time ∝ 1 / power). It stops when
@@ -15,8 +16,8 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::procedures::performance::{acceleration_time, max_steady_speed};
-use crate::units::{mph_to_mps, mps_to_mph};
+use crate::procedures::performance::{acceleration_times, max_steady_speed};
+use crate::units::mps_to_mph;
 use crate::vehicle::{build, Targets, Vehicle, VehicleSpec};
 
 /// Iteration limit (the report: sizing converges in 5 to 10 iterations).
@@ -129,8 +130,8 @@ pub fn size(spec: &VehicleSpec, base: &Path) -> Result<SizingResult> {
     let mut prev: Option<(f64, f64)> = None; // (ln p, ln ratio)
     for _ in 0..MAX_ITERATIONS {
         let veh = at_power(spec, base, p)?;
-        let t060 = acceleration_time(&veh, 0.0, mph_to_mps(60.0), true)?;
-        let t5080 = acceleration_time(&veh, mph_to_mps(50.0), mph_to_mps(80.0), false)?;
+        let times = acceleration_times(&veh)?;
+        let (t060, t5080) = (times.zero_to_sixty_s, times.fifty_to_eighty_s);
         log.push(Iteration {
             engine_power_kw: p,
             test_mass_kg: veh.body.chassis.mass_kg,
