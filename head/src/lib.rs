@@ -3,8 +3,10 @@
 //!
 //! # Layout
 //! - [`commands`]: the `simulate` and `size` commands (vehicle file in, summary out).
+//! - [`catalog_cmd`]: the `catalog` command (the technology catalog as tables or JSON).
 //!
 //! The head proper (study expansion, inheritance graph, scheduler, store, gRPC services) arrives
 //! with issue 4.
 
+pub mod catalog_cmd;
 pub mod commands;

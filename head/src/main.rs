@@ -36,6 +36,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Print the technology catalog, or write an engine's generated map.
+    Catalog {
+        #[command(subcommand)]
+        what: CatalogCommand,
+    },
     /// Size the engine of a vehicle to its class's performance targets (Table 73, 6 % grade).
     Size {
         /// Vehicle file (TOML).
@@ -43,6 +48,42 @@ enum Command {
         /// Print one JSON object instead of the table.
         #[arg(long)]
         json: bool,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum CatalogCommand {
+    /// Engines of Table 64 with their generated maps' figures.
+    Engines {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Transmissions of Table 56 with the ratios of Table 59.
+    Transmissions {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Vehicle classes and performance categories.
+    Classes {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Mass, drag and rolling-resistance reduction levels.
+    Levels {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// One engine: write its generated map.
+    Engine {
+        /// Engine name (`eng01`).
+        name: String,
+        /// Write the map here (CSV: speed_rpm, torque_nm, fuel_gps, wot_torque_nm, ctt_torque_nm).
+        #[arg(long)]
+        map: Option<PathBuf>,
     },
 }
 
@@ -65,6 +106,16 @@ fn main() -> ExitCode {
             json,
         }),
         Command::Size { vehicle, json } => cafesim_head::commands::size(&vehicle, json),
+        Command::Catalog { what } => {
+            use cafesim_head::catalog_cmd::{engine, list, Listing};
+            match what {
+                CatalogCommand::Engines { json } => list(Listing::Engines, json),
+                CatalogCommand::Transmissions { json } => list(Listing::Transmissions, json),
+                CatalogCommand::Classes { json } => list(Listing::Classes, json),
+                CatalogCommand::Levels { json } => list(Listing::Levels, json),
+                CatalogCommand::Engine { name, map } => engine(&name, map.as_deref()),
+            }
+        }
     };
     match result {
         Ok(text) => {

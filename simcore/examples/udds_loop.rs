@@ -13,7 +13,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let spec = VehicleSpec::from_path(&dir.join("midsize_base.toml"))?;
     let veh = build(&spec, &dir)?;
     let cyc = DriveCycle::builtin(BuiltinCycle::Udds).resample(0.1)?;
-    let n: usize = std::env::var("N").ok().and_then(|v| v.parse().ok()).unwrap_or(500);
+    let n: usize = std::env::var("N")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(500);
     let t0 = std::time::Instant::now();
     let mut fuel = 0.0;
     for _ in 0..n {

@@ -3,11 +3,13 @@
 //!
 //! Layout: `classes` (vehicle classes: road load, wheel radius, glider masses, accessory load,
 //! performance targets, Tables 40-54, 62-63, 71, 73), `transmissions` (Tables 1-2, 57-59),
-//! `engines` (Tables 64, 66 with the map generator's presets), `fuels` (Table 65, LHV, CO2).
+//! `engines` (Tables 64, 66 with the map generator's presets), `fuels` (Table 65, LHV, CO2),
+//! `levels` (mass, aero and rolling-resistance reduction levels).
 
 pub mod classes;
 pub mod engines;
 pub mod fuels;
+pub mod levels;
 pub mod transmissions;
 
 use crate::error::{Error, Result};

@@ -2,6 +2,9 @@
 //! generate (or load) and scale the engine map, build the gearbox loss tables, the torque converter
 //! and the shift maps, and add up the masses (report "Vehicle Component Weight Selection").
 //!
+//! Technology levels: mass reduction scales every glider system but the safety systems, drag
+//! reduction scales Cd, rolling-resistance reduction scales both rolling coefficients.
+//!
 //! Engine mass follows the report's regressions on peak power (gasoline NA
 //! `0.494526·P + 58.7248`, turbo `0.494828·P + 50.1853`, diesel `1.04559·P + 95.2388`, kg with P
 //! in kW). Vehicles with a torque converter carry 12 kg for it (a typical automatic's converter;
@@ -13,6 +16,7 @@ use std::path::Path;
 use super::spec::VehicleSpec;
 use super::{MassBreakdown, Targets, Vehicle};
 use crate::catalog::classes::{lugging_speed_radps, ClassData};
+use crate::catalog::levels::{Fleet, LevelEffect};
 use crate::catalog::{engines, fuels, transmissions};
 use crate::components::accessories::Accessories;
 use crate::components::chassis::{Chassis, RoadLoad};
@@ -151,19 +155,30 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
         _ => 0.0,
     };
 
-    // Glider and masses.
+    // Technology levels.
+    let level = |name: &Option<String>| -> Result<f64> {
+        match name {
+            Some(n) => Ok(LevelEffect::get(n.parse()?, Fleet::LightDuty)?.reduction),
+            None => Ok(0.0),
+        }
+    };
+    let mr = level(&spec.levels.mass_reduction)?;
+    let aero = level(&spec.levels.aero)?;
+    let roll = level(&spec.levels.rolling)?;
+
+    // Glider and masses; mass reduction lightens every glider system but the safety systems.
     let b = &spec.body;
     let g = class.map(|c| c.glider);
     let pick = |v: Option<f64>, d: Option<f64>| v.or(d).unwrap_or(0.0);
-    let glider_kg = pick(b.body_kg, g.map(|g| g.body_kg))
+    let lightened = pick(b.body_kg, g.map(|g| g.body_kg))
         + pick(b.chassis_kg, g.map(|g| g.chassis_kg))
         + pick(b.interior_kg, g.map(|g| g.interior_kg))
-        + pick(b.safety_kg, g.map(|g| g.safety_kg))
         + pick(b.thermal_kg, g.map(|g| g.thermal_kg))
         + pick(b.brakes_kg, g.map(|g| g.brakes_kg))
         + pick(b.steering_kg, g.map(|g| g.steering_kg))
         + pick(b.electrical_kg, g.map(|g| g.electrical_kg))
         + b.other_kg.unwrap_or(0.0);
+    let glider_kg = lightened * (1.0 - mr) + pick(b.safety_kg, g.map(|g| g.safety_kg));
     let curb_kg = glider_kg + engine_kg + gearbox_kg + tc_kg + fd_kg;
     let r = &spec.road_load;
     let (road_load, test_kg) = if let (Some(a), Some(bb), Some(c), Some(etw)) =
@@ -175,7 +190,7 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
         if glider_kg <= 0.0 {
             return Err(field("body", "give the glider masses or a `class`".into()));
         }
-        let cd = r.cd.or(class.map(|c| c.cd)).unwrap_or(0.3);
+        let cd = r.cd.or(class.map(|c| c.cd)).unwrap_or(0.3) * (1.0 - aero);
         let area = r
             .frontal_area_m2
             .or(class.map(|c| c.frontal_area_m2))
@@ -209,8 +224,8 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
         .unwrap_or_else(|| Wheel::default_inertia_kgm2(radius));
     let wheel = Wheel {
         radius_m: radius,
-        rr_c1: r.rr_c1.unwrap_or(Wheel::REPORT_RR_C1),
-        rr_c2_s_per_m: r.rr_c2_s_per_m.unwrap_or(Wheel::REPORT_RR_C2),
+        rr_c1: r.rr_c1.unwrap_or(Wheel::REPORT_RR_C1) * (1.0 - roll),
+        rr_c2_s_per_m: r.rr_c2_s_per_m.unwrap_or(Wheel::REPORT_RR_C2) * (1.0 - roll),
         inertia_kgm2: inertia,
         driven_inertia_kgm2: 0.5 * inertia,
         max_brake_torque_nm: Wheel::MAX_BRAKE_TORQUE_NM,

@@ -7,6 +7,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use crate::catalog::classes::{Performance, VehicleClass};
+use crate::catalog::levels::{Level, LevelKind};
 use crate::components::engine_map::EngineDesign;
 use crate::error::{Error, Result};
 
@@ -43,6 +44,22 @@ pub struct VehicleSpec {
     /// Performance targets for sizing (default: the class's Table 73 row).
     #[serde(default)]
     pub targets: TargetSpec,
+    /// Technology levels applied to the glider, drag and rolling resistance.
+    #[serde(default)]
+    pub levels: LevelSpec,
+}
+
+/// Technology levels by name (report "Lightweighting", "Aerodynamic Drag Reduction" and "Rolling
+/// Resistance Reduction Technologies").
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct LevelSpec {
+    /// Mass reduction level (`MR0`..`MR5`): glider masses except safety systems.
+    pub mass_reduction: Option<String>,
+    /// Drag reduction level (`AERO0`..`AERO4`): drag coefficient.
+    pub aero: Option<String>,
+    /// Rolling-resistance reduction level (`ROLL0`..`ROLL3`): both rolling coefficients.
+    pub rolling: Option<String>,
 }
 
 /// Engine: a catalog name, a full design, or a measured map file; optionally scaled to a power.
@@ -174,6 +191,60 @@ impl VehicleSpec {
     pub fn from_toml_str(file: &str, text: &str) -> Result<Self> {
         let spec: VehicleSpec = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
         spec.validate(file)?;
+        Ok(spec)
+    }
+
+    /// The catalog vehicle named by a key `class/performance[/conv]/engine/transmission/MRx/AEROx/ROLLx`,
+    /// e.g. `midsize/premium/eng23b/8AUp/MR3/AERO2/ROLL1`.
+    pub fn from_catalog_key(key: &str) -> Result<Self> {
+        let bad = |field: &str, reason: String| Error::Spec {
+            file: key.into(),
+            field: field.into(),
+            reason,
+        };
+        let mut parts: Vec<&str> = key.trim().split('/').collect();
+        if parts.len() == 8 {
+            if parts[2] != "conv" {
+                return Err(bad(
+                    "powertrain",
+                    format!(
+                        "`{}`: only the conventional powertrain `conv` exists so far",
+                        parts[2]
+                    ),
+                ));
+            }
+            parts.remove(2);
+        }
+        if parts.len() != 7 {
+            return Err(bad(
+                "key",
+                "expected class/performance[/conv]/engine/transmission/MRx/AEROx/ROLLx".into(),
+            ));
+        }
+        let spec = VehicleSpec {
+            name: Some(key.trim().to_string()),
+            class: Some(parts[0].parse()?),
+            performance: Some(parts[1].parse()?),
+            engine: EngineSpec {
+                catalog: Some(parts[2].into()),
+                ..EngineSpec::default()
+            },
+            transmission: TransmissionSpec {
+                catalog: Some(parts[3].into()),
+                ..TransmissionSpec::default()
+            },
+            body: BodySpec::default(),
+            road_load: RoadLoadSpec::default(),
+            wheel: WheelSpec::default(),
+            accessories: AccessorySpec::default(),
+            targets: TargetSpec::default(),
+            levels: LevelSpec {
+                mass_reduction: Some(parts[4].into()),
+                aero: Some(parts[5].into()),
+                rolling: Some(parts[6].into()),
+            },
+        };
+        spec.validate(key)?;
         Ok(spec)
     }
 
@@ -316,6 +387,29 @@ impl VehicleSpec {
                 "road_load",
                 "give cd and frontal_area_m2, the coastdown coefficients, or a `class`".into(),
             );
+        }
+        for (f, v, kind) in [
+            (
+                "levels.mass_reduction",
+                &self.levels.mass_reduction,
+                LevelKind::MassReduction,
+            ),
+            ("levels.aero", &self.levels.aero, LevelKind::Aero),
+            ("levels.rolling", &self.levels.rolling, LevelKind::Rolling),
+        ] {
+            if let Some(name) = v {
+                let level: Level = name.parse().map_err(|e: Error| Error::Spec {
+                    file: file.into(),
+                    field: f.into(),
+                    reason: e.to_string(),
+                })?;
+                if level.kind != kind {
+                    return bad(f, format!("`{name}` is not a {} level", kind.prefix()));
+                }
+                if n_coast != 0 {
+                    return bad(f, "technology levels apply to the glider, cd and rolling coefficients, not to coastdown coefficients and an ETW".into());
+                }
+            }
         }
         positive("wheel.radius_m", self.wheel.radius_m, 0.15, 0.8)?;
         positive("wheel.inertia_kgm2", self.wheel.inertia_kgm2, 0.0, 50.0)?;
