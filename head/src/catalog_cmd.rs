@@ -40,6 +40,7 @@ fn engines_json() -> Result<Vec<Value>> {
         let e = engines::get(&name)?;
         let mut row = json!({
             "name": e.name,
+            "fleet": e.fleet,
             "technology": e.technology,
             "ref_peak_power_kw": e.ref_peak_power_kw,
             "ref_displacement_l": e.ref_displacement_l,

@@ -1,5 +1,6 @@
-//! Light-duty engines of Table 64 (reference peak power, displacement, boost) with the warm-idle
-//! fuel of Table 66, and their generated maps (the map generator's presets).
+//! Engines of Table 64 (light duty) and Table 67 (HDPUV) with their reference peak power,
+//! displacement and boost, the warm-idle fuel of Table 66, and their generated maps (the map
+//! generator's presets).
 
 use serde::Serialize;
 
@@ -12,6 +13,8 @@ use crate::error::{Error, Result};
 pub struct EngineData {
     /// Simulation name (`eng01`).
     pub name: String,
+    /// Light duty (Table 64) or HDPUV (Table 67).
+    pub fleet: crate::catalog::levels::Fleet,
     /// Technology description (Table 64).
     pub technology: String,
     /// Reference peak power (kW).
@@ -34,9 +37,21 @@ fn table64() -> Result<CsvTable> {
     )
 }
 
-/// Every engine name of Table 64.
+fn table67() -> Result<CsvTable> {
+    CsvTable::parse(
+        "t67_hdpuv_engine_technologies.csv",
+        include_str!(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/data/catalog/t67_hdpuv_engine_technologies.csv"
+        )),
+    )
+}
+
+/// Every engine name of Tables 64 and 67.
 pub fn names() -> Result<Vec<String>> {
-    Ok(table64()?.rows.iter().map(|r| r[0].clone()).collect())
+    let mut v: Vec<String> = table64()?.rows.iter().map(|r| r[0].clone()).collect();
+    v.extend(table67()?.rows.iter().map(|r| r[0].clone()));
+    Ok(v)
 }
 
 /// Table 66 labels engines `Eng1`, `Eng12Deac`, `eng32`: this gives the Table 64 spelling.
@@ -59,20 +74,24 @@ fn table66_key(label: &str) -> String {
 
 /// Looks up an engine of Table 64.
 pub fn get(name: &str) -> Result<EngineData> {
-    let t = table64()?;
+    use crate::catalog::levels::Fleet;
+    let key = name.trim();
+    let (t, fleet) = {
+        let ld = table64()?;
+        if ld.rows.iter().any(|r| r[0] == key) {
+            (ld, Fleet::LightDuty)
+        } else {
+            (table67()?, Fleet::Hdpuv)
+        }
+    };
     let row = t
         .rows
         .iter()
-        .position(|r| r[0] == name.trim())
+        .position(|r| r[0] == key)
         .ok_or_else(|| Error::UnknownName {
             kind: "engine".into(),
             name: name.into(),
-            known: t
-                .rows
-                .iter()
-                .map(|r| r[0].clone())
-                .collect::<Vec<_>>()
-                .join(", "),
+            known: names().unwrap_or_default().join(", "),
         })?;
     let boost_col = t.col("turbo_max_boost_level")?;
     let boost = if t.rows[row][boost_col].trim().is_empty() {
@@ -95,6 +114,7 @@ pub fn get(name: &str) -> Result<EngineData> {
         .map(|i| t66.num(i, idle_col))
         .transpose()?;
     Ok(EngineData {
+        fleet,
         name: t.rows[row][0].clone(),
         technology: t.rows[row][1].clone(),
         ref_peak_power_kw: t.num(row, t.col("ref_peak_power_kw")?)?,
@@ -125,7 +145,7 @@ pub fn preset_names() -> Vec<String> {
 
 #[cfg(test)]
 mod tests {
-    use super::{get, table66_key};
+    use super::{get, names, table66_key};
 
     #[test]
     fn table_64_and_66() {
@@ -145,5 +165,16 @@ mod tests {
         assert_eq!(table66_key("Eng12Deac"), "eng12Deac");
         assert_eq!(table66_key("eng32"), "eng32");
         assert!(get("eng99").is_err());
+        let hd = get("eng1a").unwrap();
+        assert_eq!(
+            (
+                hd.ref_peak_power_kw,
+                hd.ref_displacement_l,
+                hd.idle_fuel_kg_per_h
+            ),
+            (199.0, 6.7, None)
+        );
+        assert_eq!(hd.fleet, crate::catalog::levels::Fleet::Hdpuv);
+        assert_eq!(names().unwrap().len(), 32 + 8);
     }
 }

@@ -529,3 +529,12 @@ fn print_bsfc_table() {
         );
     }
 }
+
+#[test]
+fn tmp_dump_baseline() {
+    for name in PRESET_NAMES {
+        let dir = std::env::var("DUMP_DIR").unwrap_or_else(|_| "/tmp/em_new".into());
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(format!("{dir}/{name}.csv"), map(name).to_csv_string()).unwrap();
+    }
+}
