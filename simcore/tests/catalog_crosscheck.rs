@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use simcore::catalog::classes::{
     cold_start_penalty, lugging_speed_radps, ClassData, Performance, VehicleClass,
 };
+use simcore::catalog::hdpuv::{self, HdClass, HdClassData, Purpose};
 use simcore::catalog::levels::{Fleet, LevelEffect};
 use simcore::catalog::{engines, transmissions};
 
@@ -272,5 +273,100 @@ fn engines_transmissions_levels_and_penalties_equal_the_tables() {
                 num(&r[1])
             );
         }
+    }
+}
+
+#[test]
+fn hdpuv_values_equal_the_tables() {
+    let Some(dir) = shared() else { return };
+    let class = |s: &str| {
+        HdClass::ALL
+            .into_iter()
+            .find(|c| c.table_label() == s)
+            .unwrap()
+    };
+    let purpose = |s: &str| {
+        Purpose::ALL
+            .into_iter()
+            .find(|p| p.table_label() == s)
+            .unwrap()
+    };
+    let fields: [(&str, &str, fn(&HdClassData) -> f64); 12] = [
+        ("t44_hdpuv_frontal_area.csv", "frontal_area_m2", |d| {
+            d.frontal_area_m2
+        }),
+        ("t45_hdpuv_drag_coefficient.csv", "drag_coefficient", |d| {
+            d.cd
+        }),
+        ("t46_hdpuv_tire.csv", "effective_wheel_radius_m", |d| {
+            d.wheel_radius_m
+        }),
+        ("t55_hdpuv_glider_weight.csv", "glider_mass_kg", |d| {
+            d.glider_kg
+        }),
+        (
+            "t39_hdpuv_performance_requirements.csv",
+            "time_0_30_mph_s",
+            |d| d.requirements.zero_to_thirty_s,
+        ),
+        (
+            "t39_hdpuv_performance_requirements.csv",
+            "time_0_60_mph_s",
+            |d| d.requirements.zero_to_sixty_s,
+        ),
+        (
+            "t74_hdpuv_technical_requirements.csv",
+            "speed_at_6pct_grade_mph",
+            |d| d.requirements.grade_6pct_speed_mph,
+        ),
+        (
+            "t74_hdpuv_technical_requirements.csv",
+            "cruise_speed_mph",
+            |d| d.requirements.cruise_speed_mph,
+        ),
+        (
+            "t74_hdpuv_technical_requirements.csv",
+            "cruise_grade_pct",
+            |d| d.requirements.cruise_grade_pct,
+        ),
+        (
+            "t74_hdpuv_technical_requirements.csv",
+            "max_speed_mph",
+            |d| d.requirements.max_speed_mph,
+        ),
+        (
+            "t74_hdpuv_technical_requirements.csv",
+            "startability_grade_pct",
+            |d| d.requirements.startability_pct,
+        ),
+        (
+            "t74_hdpuv_technical_requirements.csv",
+            "towing_weight_lb",
+            |d| d.requirements.towing_lb,
+        ),
+    ];
+    for (file, column, get) in fields {
+        let rows = read(&dir, file);
+        let c = col(&rows, column);
+        for r in &rows[1..] {
+            let d = HdClassData::get(class(&r[0]), purpose(&r[1])).unwrap();
+            assert_eq!(get(&d), num(&r[c]), "{file} {} {} {column}", &r[0], &r[1]);
+        }
+    }
+    let t61 = read(&dir, "t61_hdpuv_gear_ratios.csv");
+    for r in &t61[1..] {
+        let p = if &r[1] == "Van/Pickup" {
+            Purpose::Van
+        } else {
+            purpose(&r[1])
+        };
+        let t = hdpuv::transmission(&r[0], p).unwrap();
+        let expected: Vec<f64> = (2..12)
+            .map(|i| r[i].to_string())
+            .filter(|s| !s.is_empty())
+            .map(|s| num(&s))
+            .collect();
+        assert_eq!(t.ratios, expected, "{}", &r[0]);
+        assert_eq!(t.final_drive, num(&r[12]));
     }
 }

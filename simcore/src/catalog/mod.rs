@@ -4,11 +4,13 @@
 //! Layout: `classes` (vehicle classes: road load, wheel radius, glider masses, accessory load,
 //! performance targets, Tables 40-54, 62-63, 71, 73), `transmissions` (Tables 1-2, 57-59),
 //! `engines` (Tables 64, 66 with the map generator's presets), `fuels` (Table 65, LHV, CO2),
-//! `levels` (mass, aero and rolling-resistance reduction levels).
+//! `levels` (mass, aero and rolling-resistance reduction levels), `hdpuv` (heavy-duty pickups and
+//! vans: Tables 39, 44-46, 55, 60-61 and the HD weight regressions).
 
 pub mod classes;
 pub mod engines;
 pub mod fuels;
+pub mod hdpuv;
 pub mod levels;
 pub mod transmissions;
 
