@@ -5,9 +5,13 @@
 //! performance targets, Tables 40-54, 62-63, 71, 73), `transmissions` (Tables 1-2, 57-59),
 //! `engines` (Tables 64, 66 with the map generator's presets), `fuels` (Table 65, LHV, CO2),
 //! `levels` (mass, aero and rolling-resistance reduction levels), `hdpuv` (heavy-duty pickups and
-//! vans: Tables 39, 44-46, 55, 60-61 and the HD weight regressions).
+//! vans: Tables 39, 44-46, 55, 60-61 and the HD weight regressions), `batpac` (battery packs:
+//! Tables 16-37), `electrification` (electric machines, SOC windows, fuel cell and hydrogen:
+//! Tables 68-70 and the report's figures).
 
+pub mod batpac;
 pub mod classes;
+pub mod electrification;
 pub mod engines;
 pub mod fuels;
 pub mod hdpuv;

@@ -26,7 +26,10 @@ use crate::error::{Error, Result};
 /// data directory for this module and [`pack`].
 macro_rules! catalog_file {
     ($file:literal) => {
-        ($file, include_str!(concat!("../../../data/catalog/", $file)))
+        (
+            $file,
+            include_str!(concat!("../../../data/catalog/", $file)),
+        )
     };
 }
 
@@ -276,18 +279,30 @@ impl PackKind {
             Self::FullHevCompactMidsize => {
                 catalog_file!("t26_batpac_lookup_full_hev_compact_midsize.csv")
             }
-            Self::FullHevSuvPickup => catalog_file!("t27_batpac_lookup_full_hev_suv_pickup_hdpuv.csv"),
-            Self::Phev20CompactMidsize => catalog_file!("t28_batpac_lookup_phev20_compact_midsize.csv"),
+            Self::FullHevSuvPickup => {
+                catalog_file!("t27_batpac_lookup_full_hev_suv_pickup_hdpuv.csv")
+            }
+            Self::Phev20CompactMidsize => {
+                catalog_file!("t28_batpac_lookup_phev20_compact_midsize.csv")
+            }
             Self::Phev20SuvPickup => catalog_file!("t29_batpac_lookup_phev20_suv_pickup_hdpuv.csv"),
-            Self::Phev50CompactMidsize => catalog_file!("t30_batpac_lookup_phev50_compact_midsize.csv"),
+            Self::Phev50CompactMidsize => {
+                catalog_file!("t30_batpac_lookup_phev50_compact_midsize.csv")
+            }
             Self::Phev50SuvPickup => catalog_file!("t31_batpac_lookup_phev50_suv_pickup_hdpuv.csv"),
             Self::Bev200To250CompactMidsize => {
                 catalog_file!("t32_batpac_lookup_bev200_250_compact_midsize.csv")
             }
-            Self::Bev150To250SuvPickup => catalog_file!("t33_batpac_lookup_bev150_250_suv_pickup.csv"),
-            Self::Bev300CompactMidsize => catalog_file!("t34_batpac_lookup_bev300_compact_midsize.csv"),
+            Self::Bev150To250SuvPickup => {
+                catalog_file!("t33_batpac_lookup_bev150_250_suv_pickup.csv")
+            }
+            Self::Bev300CompactMidsize => {
+                catalog_file!("t34_batpac_lookup_bev300_compact_midsize.csv")
+            }
             Self::Bev300SuvPickup => catalog_file!("t35_batpac_lookup_bev300_suv_pickup_hdpuv.csv"),
-            Self::Bev400CompactMidsize => catalog_file!("t36_batpac_lookup_bev400_compact_midsize.csv"),
+            Self::Bev400CompactMidsize => {
+                catalog_file!("t36_batpac_lookup_bev400_compact_midsize.csv")
+            }
             Self::Bev400SuvPickup => catalog_file!("t37_batpac_lookup_bev400_suv_pickup.csv"),
         }
     }
@@ -502,7 +517,12 @@ impl BatpacTable {
     /// two on a grid line, one at a grid point. Fails, naming the table, the quantity, the point and
     /// the valid ranges, when the point is outside the grid (or not finite) or one of those grid
     /// points is blank.
-    pub fn lookup_quantity(&self, q: BatpacQuantity, power_kw: f64, energy_kwh: f64) -> Result<f64> {
+    pub fn lookup_quantity(
+        &self,
+        q: BatpacQuantity,
+        power_kw: f64,
+        energy_kwh: f64,
+    ) -> Result<f64> {
         let (p, e) = (&self.power_kw, &self.energy_kwh);
         let inside = |axis: &[f64], x: f64| x >= axis[0] && x <= axis[axis.len() - 1];
         if !(inside(p, power_kw) && inside(e, energy_kwh)) {
@@ -563,14 +583,11 @@ impl BatpacTable {
 
     /// Lowest and highest energy (kWh) with a value of `q` at power row `i_power`.
     fn present_energy_span(&self, q: BatpacQuantity, i_power: usize) -> Option<(f64, f64)> {
-        let row = self.energy_kwh.iter().enumerate().filter(|&(j, _)| {
-            self.values[q.slot()][i_power * self.energy_kwh.len() + j].is_some()
-        });
-        let mut span = None;
-        for (_, &e) in row {
-            span = Some(span.map_or((e, e), |(lo, _): (f64, f64)| (lo, e)));
-        }
-        span
+        let n = self.energy_kwh.len();
+        let row = &self.values[q.slot()][i_power * n..(i_power + 1) * n];
+        let first = row.iter().position(Option::is_some)?;
+        let last = row.iter().rposition(Option::is_some)?;
+        Some((self.energy_kwh[first], self.energy_kwh[last]))
     }
 
     fn ranges(&self) -> String {
@@ -598,7 +615,10 @@ fn axis(sheet: &Sheet, values: impl Iterator<Item = f64>, column: &str) -> Resul
     if v.len() < 2 {
         return Err(sheet.error(
             1,
-            format!("column `{column}` needs at least 2 distinct values, got {}", v.len()),
+            format!(
+                "column `{column}` needs at least 2 distinct values, got {}",
+                v.len()
+            ),
         ));
     }
     Ok(v)

@@ -171,12 +171,18 @@ impl MicroHevBattery {
         let keys = [class.table_label(), performance.table_label()];
         let (file, text) = Self::cost_csv();
         let cost = Sheet::parse(file, text)?;
-        let key_cols = [cost.col("vehicle_class")?, cost.col("performance_category")?];
+        let key_cols = [
+            cost.col("vehicle_class")?,
+            cost.col("performance_category")?,
+        ];
         let row = cost.find(&key_cols, &keys)?;
         let cost_usd = cost.positive(row, cost.col("battery_cost_usd")?)?;
         let (file, text) = Self::mass_csv();
         let mass = Sheet::parse(file, text)?;
-        let key_cols = [mass.col("vehicle_class")?, mass.col("performance_category")?];
+        let key_cols = [
+            mass.col("vehicle_class")?,
+            mass.col("performance_category")?,
+        ];
         let row = mass.find(&key_cols, &keys)?;
         Ok(Self {
             class,

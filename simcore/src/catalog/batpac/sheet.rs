@@ -116,7 +116,11 @@ impl Sheet {
     fn cell_error(&self, row: usize, col: usize, what: &str) -> Error {
         self.error(
             row + 2,
-            format!("`{}` in column `{}` {what}", self.cell(row, col), self.header[col]),
+            format!(
+                "`{}` in column `{}` {what}",
+                self.cell(row, col),
+                self.header[col]
+            ),
         )
     }
 }
