@@ -209,22 +209,30 @@ pub fn list(what: Listing, json_out: bool) -> Result<String> {
     Ok(table(&rows, columns))
 }
 
-/// `cafesim catalog engine NAME --map FILE.csv`: writes the generated map (long CSV: speed_rpm,
-/// torque_nm, fuel_gps with the full-load and closed-throttle curves).
-pub fn engine(name: &str, map_out: Option<&Path>) -> Result<String> {
+/// `cafesim catalog engine NAME [--map FILE.csv] [--plot FILE.png]`: writes the generated map (long
+/// CSV: speed_rpm, torque_nm, fuel_gps with the full-load and closed-throttle curves) and/or a PNG
+/// of its BSFC map with the full-load curve.
+pub fn engine(name: &str, map_out: Option<&Path>, plot_out: Option<&Path>) -> Result<String> {
     let map = engines::map(name)?;
-    let Some(path) = map_out else {
-        bail!("say what to write: --map FILE.csv");
-    };
-    std::fs::write(path, map.to_csv_string())
-        .with_context(|| format!("writing {}", path.display()))?;
+    if map_out.is_none() && plot_out.is_none() {
+        bail!("say what to write: --map FILE.csv and/or --plot FILE.png");
+    }
     let (eff, w, _) = map.peak_efficiency();
-    Ok(format!(
-        "{name}: {:.1} kW, {:.1} N·m, peak efficiency {:.1} % at {:.0} rpm; map written to {}\n",
+    let mut out = format!(
+        "{name}: {:.1} kW, {:.1} N·m, peak efficiency {:.1} % at {:.0} rpm\n",
         map.peak_power_w() / 1000.0,
         map.peak_torque_nm(),
         eff * 100.0,
         radps_to_rpm(w),
-        path.display()
-    ))
+    );
+    if let Some(path) = map_out {
+        std::fs::write(path, map.to_csv_string())
+            .with_context(|| format!("writing {}", path.display()))?;
+        let _ = writeln!(out, "map written to {}", path.display());
+    }
+    if let Some(path) = plot_out {
+        crate::plot::bsfc_png(&map, path)?;
+        let _ = writeln!(out, "plot written to {}", path.display());
+    }
+    Ok(out)
 }

@@ -3,6 +3,7 @@
 //!
 //! # Layout
 //! - [`commands`]: the `simulate` and `size` commands (vehicle file in, summary out).
+//! - [`plot`]: PNG plot of an engine's BSFC map.
 //! - [`catalog_cmd`]: the `catalog` command (the technology catalog as tables or JSON).
 //!
 //! The head proper (study expansion, inheritance graph, scheduler, store, gRPC services) arrives
@@ -10,3 +11,4 @@
 
 pub mod catalog_cmd;
 pub mod commands;
+pub mod plot;

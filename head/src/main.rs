@@ -84,6 +84,9 @@ enum CatalogCommand {
         /// Write the map here (CSV: speed_rpm, torque_nm, fuel_gps, wot_torque_nm, ctt_torque_nm).
         #[arg(long)]
         map: Option<PathBuf>,
+        /// Draw its BSFC map with the full-load curve here (PNG).
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
 }
 
@@ -113,7 +116,9 @@ fn main() -> ExitCode {
                 CatalogCommand::Transmissions { json } => list(Listing::Transmissions, json),
                 CatalogCommand::Classes { json } => list(Listing::Classes, json),
                 CatalogCommand::Levels { json } => list(Listing::Levels, json),
-                CatalogCommand::Engine { name, map } => engine(&name, map.as_deref()),
+                CatalogCommand::Engine { name, map, plot } => {
+                    engine(&name, map.as_deref(), plot.as_deref())
+                }
             }
         }
     };
