@@ -131,14 +131,13 @@ pub fn bsfc_png(map: &EngineMap, path: &Path) -> Result<()> {
         .label("closed throttle")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
     chart
-        .draw_series(std::iter::once(Circle::new(
-            (radps_to_rpm(w_best), bmep(t_best)),
-            6,
-            WHITE.filled(),
-        )))
+        .draw_series([
+            Circle::new((radps_to_rpm(w_best), bmep(t_best)), 7, BLACK.filled()),
+            Circle::new((radps_to_rpm(w_best), bmep(t_best)), 4, WHITE.filled()),
+        ])
         .map_err(|e| err(e.to_string()))?
         .label("peak efficiency")
-        .legend(|(x, y)| Circle::new((x + 10, y), 5, WHITE.filled()));
+        .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.8))
