@@ -114,3 +114,59 @@ fn size_prints_the_binding_constraint() {
     // Mass follows the NA engine regression of the report.
     assert!((v["engine_mass_kg"].as_f64().unwrap() - (0.494526 * p + 58.7248)).abs() < 1e-9);
 }
+
+#[test]
+fn catalog_lists_every_engine_of_tables_64_and_67() {
+    let o = cafesim(&["catalog", "engines", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(
+        rows.len(),
+        32 + 8,
+        "Table 64 has 32 engines, Table 67 has 8"
+    );
+    let find = |n: &str| {
+        rows.iter()
+            .find(|r| r["name"] == n)
+            .unwrap_or_else(|| panic!("{n} missing"))
+    };
+    assert_eq!(find("eng01")["ref_peak_power_kw"], 108.0);
+    assert_eq!(find("eng23b")["ref_displacement_l"], 2.0);
+    assert_eq!(find("eng4a")["ref_peak_power_kw"], 324.0);
+    assert_eq!(find("eng1c")["ref_displacement_l"], 6.7);
+    for what in ["transmissions", "classes", "levels"] {
+        let o = cafesim(&["catalog", what]);
+        assert!(o.status.success(), "{what}");
+        assert!(
+            String::from_utf8_lossy(&o.stdout).lines().count() > 5,
+            "{what}"
+        );
+    }
+}
+
+#[test]
+fn catalog_engine_writes_its_map_and_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let (map, png) = (dir.path().join("e.csv"), dir.path().join("e.png"));
+    let o = cafesim(&[
+        "catalog",
+        "engine",
+        "eng12",
+        "--map",
+        map.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&map).unwrap();
+    assert!(
+        text.lines().any(|l| l.starts_with("speed_rpm")),
+        "CSV header"
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let o = cafesim(&["catalog", "engine", "eng99", "--map", map.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("eng99"));
+}
