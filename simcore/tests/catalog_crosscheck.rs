@@ -11,6 +11,9 @@ use simcore::catalog::hdpuv::{self, HdClass, HdClassData, Purpose};
 use simcore::catalog::levels::{Fleet, LevelEffect};
 use simcore::catalog::{engines, transmissions};
 
+/// (file, column, the catalog value that column holds).
+type Field<T> = (&'static str, &'static str, fn(&T) -> f64);
+
 fn shared() -> Option<PathBuf> {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/seed-tables");
     if p.is_dir() {
@@ -70,7 +73,7 @@ fn embedded_copies_are_the_seed_tables() {
 #[test]
 fn class_values_equal_the_tables() {
     let Some(dir) = shared() else { return };
-    let tables: [(&str, &str, fn(&ClassData) -> f64); 12] = [
+    let tables: [Field<ClassData>; 12] = [
         ("t40_ldv_drag_coefficient.csv", "drag_coefficient", |c| c.cd),
         ("t41_ldv_frontal_area.csv", "frontal_area_m2", |c| {
             c.frontal_area_m2
@@ -291,7 +294,7 @@ fn hdpuv_values_equal_the_tables() {
             .find(|p| p.table_label() == s)
             .unwrap()
     };
-    let fields: [(&str, &str, fn(&HdClassData) -> f64); 12] = [
+    let fields: [Field<HdClassData>; 12] = [
         ("t44_hdpuv_frontal_area.csv", "frontal_area_m2", |d| {
             d.frontal_area_m2
         }),

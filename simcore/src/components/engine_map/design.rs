@@ -30,6 +30,9 @@ pub enum Valvetrain {
     /// Single overhead camshaft: one phaser moves both cams, so the valve overlap is fixed
     /// (report, eng5b). Its friction benefit is given separately by `friction_reduction_bar`.
     Sohc,
+    /// Cam-in-block pushrod valvetrain with one cam phaser (the two-valve Ford 7.3 L of
+    /// eng4a-eng4c): fixed overlap as with SOHC.
+    Ohv,
 }
 
 /// When the intake valve closes, which sets the effective compression and the expansion ratio.
@@ -52,7 +55,8 @@ pub enum IntakeClosing {
 pub struct TurboDesign {
     /// Maximum intake pressure ratio at full load (Table 64 "max boost level", e.g. 1.53).
     pub max_boost_ratio: f64,
-    /// Electrically driven compressor assist (eng23c): full boost from a lower engine speed.
+    /// Electrically driven compressor assist (eng23c): full boost from a lower engine speed and,
+    /// with Miller timing, an earlier intake closing (the e-boost restores the charge).
     #[serde(default)]
     pub e_charger: bool,
 }
@@ -61,12 +65,21 @@ pub struct TurboDesign {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DeacDesign {
-    /// Cylinders that keep firing when deactivated (2 of 4 for eng04/eng19, 3 of 6 for eng46).
+    /// Cylinders that keep firing when deactivated (2 of 4 for eng04/eng19, 4 of 8 for eng4c,
+    /// 3 of 6 for the diesels eng46/eng3c/eng1c).
     pub active_cylinders: u32,
     /// Advanced deactivation (eng39/eng40): any number of cylinders from 1 to n-1 may fire and
     /// the deactivated map is the best of them at each point.
     #[serde(default)]
     pub advanced: bool,
+    /// Highest BMEP (bar, over the whole displacement) at which deactivation is used, where the
+    /// supplier set one (eng4c: 4 bar). Without it the limit is the firing cylinders' full load.
+    #[serde(default)]
+    pub max_bmep_bar: Option<f64>,
+    /// Smallest air-fuel ratio of the firing cylinders of a deactivated diesel (20 for the
+    /// SwRI diesels: "minimum air fuel ratio was limited to 20:1").
+    #[serde(default)]
+    pub min_air_fuel_ratio: Option<f64>,
 }
 
 /// Everything the map generator needs to know about an engine. Units are named in the field
@@ -96,7 +109,7 @@ pub struct EngineDesign {
     /// Port or direct injection.
     #[serde(default)]
     pub injection: Injection,
-    /// DOHC or SOHC.
+    /// DOHC, SOHC or pushrod (OHV).
     #[serde(default)]
     pub valvetrain: Valvetrain,
     /// Variable valve timing (cam phasing).
@@ -108,7 +121,8 @@ pub struct EngineDesign {
     /// Otto, Atkinson or Miller valve timing.
     #[serde(default)]
     pub intake_closing: IntakeClosing,
-    /// Cooled external exhaust gas recirculation (eng14, eng23b, eng26a, eng33, eng37).
+    /// Cooled external exhaust gas recirculation (eng14, eng23b, eng23c, eng26, eng26a, eng33,
+    /// eng37).
     #[serde(default)]
     pub cooled_egr: bool,
     /// Turbocharger; `None` for a naturally aspirated engine.
@@ -120,6 +134,18 @@ pub struct EngineDesign {
     /// Friction reduction subtracted from FMEP everywhere (bar); 0.1 is the report's level 1.
     #[serde(default)]
     pub friction_reduction_bar: f64,
+    /// Further friction reduction at low speed (bar at idle), fading smoothly to zero between
+    /// 500 and 3,000 rpm: the valvetrain share of a friction reduction, since cam-follower
+    /// contacts in boundary lubrication lose most at low speed (Table 66's "valvetrain
+    /// friction reduction" is worth 11-12% at idle, more than 0.1 bar alone gives).
+    #[serde(default)]
+    pub friction_reduction_low_speed_bar: f64,
+    /// Rated design: the calibration's full-load BMEP limit (bar), e.g. a peak-cylinder-pressure
+    /// limit (eng45: 26 bar at 180 bar). Full load is then the least of the breathing limit,
+    /// this BMEP and the constant-power line of `peak_power_kw`, and breathing keeps its
+    /// nominal scale (1.0) instead of being scaled to the power.
+    #[serde(default)]
+    pub max_bmep_bar: Option<f64>,
     /// Constant term of the Chen-Flynn friction correlation (bar), before any reduction. The
     /// presets calibrate it so that the warm-idle fuel matches Table 66.
     #[serde(default = "default_fmep_constant_bar")]
@@ -138,63 +164,56 @@ fn default_fmep_constant_bar() -> f64 {
     0.40
 }
 
-/// Names of the built-in presets, in the order of Table 64.
-pub const PRESET_NAMES: [&str; 19] = [
-    "eng01", "eng02", "eng03", "eng04", "eng12", "eng13", "eng14", "eng18", "eng19", "eng21",
-    "eng23b", "eng32", "eng33", "eng34", "eng36", "eng37", "eng38", "eng39", "eng40",
+/// Names of the built-in presets: the light-duty engines in the order of Table 64, then the
+/// heavy-duty pickup and van engines in the order of Table 67.
+pub const PRESET_NAMES: [&str; 40] = [
+    "eng01",
+    "eng02",
+    "eng03",
+    "eng04",
+    "eng5b",
+    "eng6a",
+    "eng7a",
+    "eng8a",
+    "eng12",
+    "eng13",
+    "eng14",
+    "eng17",
+    "eng18",
+    "eng19",
+    "eng20",
+    "eng21",
+    "eng26",
+    "eng12Deac",
+    "eng22b",
+    "eng23b",
+    "eng23c",
+    "eng26a",
+    "eng32",
+    "eng33",
+    "eng34",
+    "eng36",
+    "eng37",
+    "eng38",
+    "eng39",
+    "eng40",
+    "eng45",
+    "eng46",
+    "eng4a",
+    "eng4b",
+    "eng4c",
+    "eng4d",
+    "eng3a",
+    "eng3c",
+    "eng1a",
+    "eng1c",
 ];
 
 impl EngineDesign {
     /// A calibrated design of the report's Table 64, or `None` for an unknown name (see
     /// [`PRESET_NAMES`]). Where each value comes from is in `docs/engine-map-generator.md`.
     pub fn preset(name: &str) -> Option<EngineDesign> {
-        let d = match name {
-            "eng01" => eng01(),
-            "eng02" => eng02(),
-            "eng03" => eng03(),
-            "eng04" => with_deac("eng04", eng03(), false),
-            "eng12" => eng12(),
-            "eng13" => eng13(),
-            "eng14" => EngineDesign {
-                name: "eng14".into(),
-                cooled_egr: true,
-                ..eng13()
-            },
-            "eng18" => eng18(),
-            "eng19" => EngineDesign {
-                peak_power_kw: 113.0,
-                ..with_deac("eng19", eng01(), false)
-            },
-            "eng21" => with_deac("eng21", eng18(), false),
-            "eng23b" => eng23b(),
-            "eng32" => eng32(),
-            "eng33" => EngineDesign {
-                name: "eng33".into(),
-                cooled_egr: true,
-                ..eng32()
-            },
-            "eng34" => with_deac("eng34", eng32(), false),
-            "eng36" => eng36(),
-            "eng37" => EngineDesign {
-                name: "eng37".into(),
-                cooled_egr: true,
-                ..eng36()
-            },
-            "eng38" => EngineDesign {
-                peak_power_kw: 113.0,
-                ..with_deac("eng38", eng36(), false)
-            },
-            "eng39" => EngineDesign {
-                peak_power_kw: 110.0,
-                ..with_deac("eng39", eng36(), true)
-            },
-            "eng40" => EngineDesign {
-                peak_power_kw: 110.0,
-                ..with_deac("eng40", eng18(), true)
-            },
-            _ => return None,
-        };
-        Some(d)
+        super::presets::light_duty(name).or_else(|| super::presets_hd::heavy_duty(name))
     }
 
     /// A copy whose `fmep_constant_bar` is set so that the warm-idle fuel (idle speed, zero brake
@@ -209,7 +228,8 @@ impl EngineDesign {
             };
             super::generate::idle_fuel_kgps(&d)
         };
-        let (mut lo, mut hi) = (self.friction_reduction_bar + 0.02, 1.5);
+        let reduction = self.friction_reduction_bar + self.friction_reduction_low_speed_bar;
+        let (mut lo, mut hi) = (reduction + 0.02, 1.5);
         if at(lo)? > target || at(hi)? < target {
             return Err(Error::param(
                 COMPONENT,
@@ -232,9 +252,9 @@ impl EngineDesign {
     }
 
     /// The factor on volumetric efficiency that the generator needs for the full-load curve to
-    /// reach `peak_power_kw` (1.0 = the technology's nominal breathing). A value far from 1
-    /// says that power, displacement and boost do not fit together; `generate` refuses
-    /// anything outside 0.6..1.6.
+    /// reach `peak_power_kw` (1.0 = the technology's nominal breathing, and always 1.0 for a
+    /// rated design, see `max_bmep_bar`). A value far from 1 says that power, displacement and
+    /// boost do not fit together; `generate` refuses anything outside 0.6..1.6.
     pub fn breathing_scale(&self) -> Result<f64> {
         super::generate::breathing_scale(self)
     }
@@ -283,6 +303,21 @@ impl EngineDesign {
                     format!("{} must be in 1..{}", d.active_cylinders, self.cylinders),
                 );
             }
+            if let Some(b) = d.max_bmep_bar {
+                check_range("deac.max_bmep_bar", b, 0.5, 15.0)?;
+            }
+            if let Some(afr) = d.min_air_fuel_ratio {
+                if self.fuel != FuelKind::Diesel {
+                    return bad(
+                        "deac.min_air_fuel_ratio",
+                        "is a diesel limit; a gasoline engine runs stoichiometric".into(),
+                    );
+                }
+                check_range("deac.min_air_fuel_ratio", afr, 14.5, 60.0)?;
+            }
+        }
+        if let Some(b) = self.max_bmep_bar {
+            check_range("max_bmep_bar", b, 5.0, 35.0)?;
         }
         check_range("fmep_constant_bar", self.fmep_constant_bar, 0.0, 2.0)?;
         check_range(
@@ -291,12 +326,19 @@ impl EngineDesign {
             0.0,
             0.5,
         )?;
-        if self.friction_reduction_bar >= self.fmep_constant_bar {
+        check_range(
+            "friction_reduction_low_speed_bar",
+            self.friction_reduction_low_speed_bar,
+            0.0,
+            0.5,
+        )?;
+        let reduction = self.friction_reduction_bar + self.friction_reduction_low_speed_bar;
+        if reduction >= self.fmep_constant_bar {
             return bad(
                 "friction_reduction_bar",
                 format!(
-                    "{} must be below fmep_constant_bar {}",
-                    self.friction_reduction_bar, self.fmep_constant_bar
+                    "{reduction} (with the low-speed part) must be below fmep_constant_bar {}",
+                    self.fmep_constant_bar
                 ),
             );
         }
@@ -338,158 +380,5 @@ fn check_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
             field,
             format!("{v} is not in [{lo}, {hi}]"),
         ))
-    }
-}
-
-/// `d` renamed, with two of its four cylinders deactivatable (or any number, `advanced`).
-fn with_deac(name: &str, d: EngineDesign, advanced: bool) -> EngineDesign {
-    EngineDesign {
-        name: name.into(),
-        deac: Some(DeacDesign {
-            active_cylinders: d.cylinders / 2,
-            advanced,
-        }),
-        ..d
-    }
-}
-
-/// eng01: 2.0 L NA PFI DOHC dual-VVT, CR 10.2 (Table 64, eng03 text), baseline of the NA family.
-fn eng01() -> EngineDesign {
-    EngineDesign {
-        name: "eng01".into(),
-        fuel: FuelKind::Gasoline,
-        peak_power_kw: 108.0,
-        displacement_l: 2.0,
-        cylinders: 4,
-        stroke_to_bore: 1.0,
-        compression_ratio: 10.2,
-        compression_ratio_high: None,
-        injection: Injection::Port,
-        valvetrain: Valvetrain::Dohc,
-        vvt: true,
-        vvl: false,
-        intake_closing: IntakeClosing::Otto,
-        cooled_egr: false,
-        turbo: None,
-        deac: None,
-        friction_reduction_bar: 0.0,
-        fmep_constant_bar: 0.416,
-        idle_speed_rpm: 650.0,
-        max_speed_rpm: 6500.0,
-    }
-}
-
-/// eng02: eng01 plus intake VVL.
-fn eng02() -> EngineDesign {
-    EngineDesign {
-        name: "eng02".into(),
-        vvl: true,
-        fmep_constant_bar: 0.449,
-        ..eng01()
-    }
-}
-
-/// eng03: eng02 with direct injection and CR raised from 10.2 to 11.0; 113 kW.
-fn eng03() -> EngineDesign {
-    EngineDesign {
-        name: "eng03".into(),
-        peak_power_kw: 113.0,
-        injection: Injection::Direct,
-        compression_ratio: 11.0,
-        fmep_constant_bar: 0.448,
-        ..eng02()
-    }
-}
-
-/// eng18: eng01 with direct injection (SGDI); CR 11 as the DI engines of the family.
-fn eng18() -> EngineDesign {
-    EngineDesign {
-        name: "eng18".into(),
-        peak_power_kw: 113.0,
-        injection: Injection::Direct,
-        compression_ratio: 11.0,
-        fmep_constant_bar: 0.503,
-        ..eng01()
-    }
-}
-
-/// eng12: 1.6 L turbo DI DOHC VVT VVL, boost 1.53, "18 bar" (Table 64).
-fn eng12() -> EngineDesign {
-    EngineDesign {
-        name: "eng12".into(),
-        peak_power_kw: 132.0,
-        displacement_l: 1.6,
-        compression_ratio: 10.0,
-        injection: Injection::Direct,
-        vvl: true,
-        turbo: Some(TurboDesign {
-            max_boost_ratio: 1.53,
-            e_charger: false,
-        }),
-        fmep_constant_bar: 0.150,
-        max_speed_rpm: 6000.0,
-        ..eng01()
-    }
-}
-
-/// eng13: eng12 downsized to 1.2 L, boost 2.04, "24 bar" (Table 64).
-fn eng13() -> EngineDesign {
-    EngineDesign {
-        name: "eng13".into(),
-        peak_power_kw: 133.0,
-        displacement_l: 1.2,
-        compression_ratio: 9.5,
-        turbo: Some(TurboDesign {
-            max_boost_ratio: 2.04,
-            e_charger: false,
-        }),
-        fmep_constant_bar: 0.275,
-        ..eng12()
-    }
-}
-
-/// eng23b: 2.0 L Miller, variable-geometry turbo, VVT, VVL, DI, cooled EGR, CR 12, 139 kW. The
-/// report gives no boost level; 1.8 is assumed.
-fn eng23b() -> EngineDesign {
-    EngineDesign {
-        name: "eng23b".into(),
-        peak_power_kw: 139.0,
-        displacement_l: 2.0,
-        compression_ratio: 12.0,
-        intake_closing: IntakeClosing::Miller,
-        cooled_egr: true,
-        turbo: Some(TurboDesign {
-            max_boost_ratio: 1.8,
-            e_charger: false,
-        }),
-        ..eng12()
-    }
-}
-
-/// eng32: 2.5 L NA Atkinson DOHC VVT DI, CR 13, 132 kW.
-fn eng32() -> EngineDesign {
-    EngineDesign {
-        name: "eng32".into(),
-        peak_power_kw: 132.0,
-        displacement_l: 2.5,
-        compression_ratio: 13.0,
-        intake_closing: IntakeClosing::Atkinson,
-        fmep_constant_bar: 0.160,
-        ..eng18()
-    }
-}
-
-/// eng36: 1.6 L turbo DOHC VVT DI, CR 10.5, boost 1.67, 144 kW (no VVL); eng12's friction.
-fn eng36() -> EngineDesign {
-    EngineDesign {
-        name: "eng36".into(),
-        peak_power_kw: 144.0,
-        compression_ratio: 10.5,
-        vvl: false,
-        turbo: Some(TurboDesign {
-            max_boost_ratio: 1.67,
-            e_charger: false,
-        }),
-        ..eng12()
     }
 }

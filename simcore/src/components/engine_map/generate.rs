@@ -56,9 +56,45 @@ fn wot_bmep(models: &[Model], n_rpm: f64) -> f64 {
         .iter()
         .map(|m| {
             let st = m.speed_terms(n_rpm);
-            m.eval(&st, st.x_wot, 1.0).bmep
+            m.eval(&st, st.x_max, 1.0).bmep
         })
         .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Peak power (W) of the full-load curve of `models` on the speed axis `speeds` (rpm).
+fn full_load_power(models: &[Model], speeds: &[f64], vd: f64) -> f64 {
+    let w: Vec<f64> = speeds.iter().map(|&n| rpm_to_radps(n)).collect();
+    let t: Vec<f64> = speeds
+        .iter()
+        .map(|&n| torque_of(wot_bmep(models, n), vd))
+        .collect();
+    peak_power_of(&w, &t)
+}
+
+/// A rated design keeps nominal breathing (scale 1); its breathing limit must reach the rated
+/// power. The constant-power line is then lowered slightly so that the piecewise-linear curve,
+/// which bulges above the hyperbola between speed points, peaks at exactly the rated power.
+fn check_rating(models: &mut [Model], speeds: &[f64], vd: f64, target_w: f64) -> Result<f64> {
+    let mut p = full_load_power(models, speeds, vd);
+    if p < target_w * (1.0 - 1e-3) {
+        return Err(Error::param(
+            "engine_design",
+            "peak_power_kw",
+            format!(
+                "{:.1} kW is above what this rated design breathes ({:.1} kW at nominal \
+                 breathing): raise the boost or the BMEP limit",
+                target_w / 1e3,
+                p / 1e3
+            ),
+        ));
+    }
+    for _ in 0..4 {
+        for m in models.iter_mut() {
+            m.scale_rated_power(target_w / p);
+        }
+        p = full_load_power(models, speeds, vd);
+    }
+    Ok(1.0)
 }
 
 /// Sets the volumetric-efficiency scale of every model so the full-load curve's peak power is
@@ -69,16 +105,11 @@ fn calibrate_breathing(
     vd: f64,
     target_w: f64,
 ) -> Result<f64> {
-    let w: Vec<f64> = speeds.iter().map(|&n| rpm_to_radps(n)).collect();
     let power_at = |models: &mut [Model], s: f64| {
         for m in models.iter_mut() {
             m.ve_scale = s;
         }
-        let t: Vec<f64> = speeds
-            .iter()
-            .map(|&n| torque_of(wot_bmep(models, n), vd))
-            .collect();
-        peak_power_of(&w, &t)
+        full_load_power(models, speeds, vd)
     };
     let (mut lo, mut hi) = VE_SCALE_RANGE;
     let (p_lo, p_hi) = (power_at(models, lo), power_at(models, hi));
@@ -108,44 +139,6 @@ fn calibrate_breathing(
     Ok(s)
 }
 
-/// Charge ratio at which `mode` makes `target` BMEP (bar), within (0, x_hi]; Illinois
-/// regula falsi on the increasing function BMEP(x).
-fn solve_charge(model: &Model, frac: f64, st: &SpeedTerms, target: f64, x_hi: f64) -> f64 {
-    let f = |x: f64| model.eval(st, x, frac).bmep - target;
-    let (mut a, mut b) = (1e-4, x_hi);
-    let (mut fa, mut fb) = (f(a), f(b));
-    if fa >= 0.0 {
-        return a;
-    }
-    if fb <= 0.0 {
-        return b;
-    }
-    let mut side = 0;
-    for _ in 0..100 {
-        let c = (a * fb - b * fa) / (fb - fa);
-        let fc = f(c);
-        if fc.abs() < 1e-10 || (b - a) < 1e-12 {
-            return c;
-        }
-        if fc * fb > 0.0 {
-            b = c;
-            fb = fc;
-            if side == -1 {
-                fa *= 0.5;
-            }
-            side = -1;
-        } else {
-            a = c;
-            fa = fc;
-            if side == 1 {
-                fb *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    0.5 * (a + b)
-}
-
 /// Fuel MEP (bar) for `target` BMEP over a set of modes, each limited to its full-load charge:
 /// the least fuel among the modes that can make the target; above every limit, the mode with the
 /// highest limit continued linearly with its slope at full load.
@@ -154,9 +147,10 @@ fn fuel_mep_for(models: &[Model], modes: &[Mode], sts: &[SpeedTerms], target: f6
     let mut top: Option<(Mode, Point)> = None;
     for &mode in modes {
         let (m, st) = (&models[mode.model], &sts[mode.model]);
-        let full = m.eval(st, st.x_wot, mode.frac);
+        let lim = m.charge_limit(st, mode.frac);
+        let full = m.eval(st, lim, mode.frac);
         if target <= full.bmep {
-            let x = solve_charge(m, mode.frac, st, target, st.x_wot);
+            let x = m.charge_for_bmep(st, mode.frac, target, lim);
             best = best.min(m.eval(st, x, mode.frac).fuel_mep);
         } else if top.is_none_or(|(_, p)| full.bmep > p.bmep) {
             top = Some((mode, full));
@@ -166,7 +160,7 @@ fn fuel_mep_for(models: &[Model], modes: &[Mode], sts: &[SpeedTerms], target: f6
         return best;
     };
     let (m, st) = (&models[mode.model], &sts[mode.model]);
-    let below = m.eval(st, st.x_wot * 0.99, mode.frac);
+    let below = m.eval(st, m.charge_limit(st, mode.frac) * 0.99, mode.frac);
     let slope = ((full.fuel_mep - below.fuel_mep) / (full.bmep - below.bmep)).max(1.0);
     full.fuel_mep + slope * (target - full.bmep)
 }
@@ -200,7 +194,12 @@ impl Prepared {
             models.push(Model::new(d, hi));
         }
         let speeds = speed_axis_rpm(d.idle_speed_rpm, d.max_speed_rpm);
-        let scale = calibrate_breathing(&mut models, &speeds, vd, d.peak_power_kw * 1e3)?;
+        let target_w = d.peak_power_kw * 1e3;
+        let scale = if d.max_bmep_bar.is_some() {
+            check_rating(&mut models, &speeds, vd, target_w)?
+        } else {
+            calibrate_breathing(&mut models, &speeds, vd, target_w)?
+        };
         let terms = speeds
             .iter()
             .map(|&n| models.iter().map(|m| m.speed_terms(n)).collect())
@@ -228,7 +227,7 @@ impl Prepared {
                 self.models
                     .iter()
                     .zip(sts)
-                    .map(|(m, st)| m.eval(st, st.x_wot, frac).bmep)
+                    .map(|(m, st)| m.eval(st, m.charge_limit(st, frac), frac).bmep)
                     .fold(f64::NEG_INFINITY, f64::max)
             })
             .collect()
@@ -248,7 +247,7 @@ impl Prepared {
                 .models
                 .iter()
                 .zip(sts)
-                .map(|(m, st)| m.eval(st, st.x_na.min(st.x_wot), 1.0).bmep)
+                .map(|(m, st)| m.eval(st, st.x_na.min(st.x_max), 1.0).bmep)
                 .fold(f64::NEG_INFINITY, f64::max);
             na.push(torque_of(na_bmep, self.vd).clamp(0.0, w));
             let motoring = self.models[0].closed_throttle_bmep(&sts[0]);
@@ -283,10 +282,11 @@ impl Prepared {
             .iter()
             .flat_map(|&k| self.modes(f64::from(k) / n))
             .collect();
+        let limit = dd.max_bmep_bar.unwrap_or(f64::INFINITY);
         let max_torque_nm = self
             .full_load_bmep(f64::from(largest) / n)
             .iter()
-            .map(|&b| torque_of(b, self.vd).max(0.0))
+            .map(|&b| torque_of(b.min(limit), self.vd).max(0.0))
             .collect();
         DeacMap {
             active_cylinders: largest,

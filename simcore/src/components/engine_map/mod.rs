@@ -6,15 +6,24 @@
 //! torque is indicated work minus pumping and friction, `BMEP = IMEP_gross - PMEP - FMEP`,
 //! `T = BMEP Vd / (4π)`. The assumptions and every constant are in docs/engine-map-generator.md.
 //!
-//! Layout: `design` (the input description and presets), `physics` (mean-value cylinder model),
-//! `generate` (axes, calibration, grids), `csv_io` (measured maps).
+//! Layout: `design` (the input description), `presets` and `presets_hd` (the calibrated engines
+//! of Tables 64 and 67), `physics` (mean-value cylinder model), `generate` (axes, calibration,
+//! grids), `cylinders` (Table 75), `csv_io` (measured maps); tests in `tests`,
+//! `tests_presets` (plausibility of every preset) and `doc_table` (docs/engine-bsfc-table.md).
 
 mod csv_io;
+mod cylinders;
 mod design;
+#[cfg(test)]
+mod doc_table;
 mod generate;
 mod physics;
+mod presets;
+mod presets_hd;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_presets;
 
 use std::path::Path;
 
@@ -23,6 +32,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::interp::Table2;
 
+pub use cylinders::cylinders_for_displacement;
 pub use design::{
     DeacDesign, EngineDesign, Injection, IntakeClosing, TurboDesign, Valvetrain, PRESET_NAMES,
 };
@@ -78,8 +88,10 @@ impl FuelKind {
 pub struct DeacMap {
     /// Cylinders firing (for advanced deactivation, the largest count merged: n - 1).
     pub active_cylinders: u32,
-    /// Highest brake torque the firing cylinders make at each speed point (N m); the map is valid
-    /// only up to it (above, values continue linearly for sane interpolation).
+    /// Highest brake torque at which deactivation is used, per speed point (N m): the firing
+    /// cylinders' full load, or less where the supplier set a limit (eng4c: 4 bar BMEP; the
+    /// diesels: air-fuel ratio 20). The map is valid only up to it; above, its values are
+    /// continued (linearly beyond the firing cylinders' full load) for sane interpolation.
     pub max_torque_nm: Vec<f64>,
     /// Fuel rate (kg/s), row-major `[speed][torque]` on the main map's grid.
     pub fuel_kgps: Vec<f64>,
@@ -171,7 +183,9 @@ impl EngineMap {
 
     /// The map of the same technology at another peak power: displacement, torque axis, torque
     /// curves, fuel rates and inertia scale with `peak_power_w / peak_power_w()`, speeds stay, so
-    /// BSFC at a given BMEP and speed is unchanged.
+    /// BSFC at a given BMEP and speed is unchanged. The cylinder count is that of Table 75 for
+    /// the new displacement ([`cylinders_for_displacement`]); a deactivation map keeps its
+    /// fraction of firing cylinders.
     pub fn scaled_to_power(&self, peak_power_w: f64) -> Result<EngineMap> {
         let p0 = self.peak_power_w();
         if !(peak_power_w.is_finite() && peak_power_w > 0.0) {
@@ -190,11 +204,17 @@ impl EngineMap {
         }
         let s = peak_power_w / p0;
         let sc = |v: &[f64]| v.iter().map(|x| x * s).collect::<Vec<f64>>();
+        let (cylinders, _, _) =
+            cylinders_for_displacement(self.displacement_m3 * s * 1e3, self.turbo);
+        let firing = |active: u32| {
+            let frac = f64::from(active) / f64::from(self.cylinders.max(1));
+            ((frac * f64::from(cylinders)).round() as u32).clamp(1, cylinders - 1)
+        };
         Ok(EngineMap {
             name: self.name.clone(),
             fuel: self.fuel,
             displacement_m3: self.displacement_m3 * s,
-            cylinders: self.cylinders,
+            cylinders,
             turbo: self.turbo,
             speed_radps: self.speed_radps.clone(),
             torque_nm: sc(&self.torque_nm),
@@ -207,7 +227,7 @@ impl EngineMap {
             idle_fuel_kgps: self.idle_fuel_kgps * s,
             inertia_kgm2: self.inertia_kgm2 * s,
             deac: self.deac.as_ref().map(|d| DeacMap {
-                active_cylinders: d.active_cylinders,
+                active_cylinders: firing(d.active_cylinders),
                 max_torque_nm: sc(&d.max_torque_nm),
                 fuel_kgps: sc(&d.fuel_kgps),
             }),

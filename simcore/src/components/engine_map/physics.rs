@@ -20,6 +20,13 @@ const CF_PMAX: f64 = 0.005;
 const CF_SPEED: f64 = 0.035;
 /// Chen-Flynn quadratic speed coefficient, bar per (m/s)².
 const CF_SPEED2: f64 = 0.0020;
+/// Diesel volumetric-efficiency fall-off above its peak: turbine choke and the fuel system's
+/// high-speed limits make diesel full load fall faster with speed than a spark-ignition engine's.
+const DIESEL_VE_FALL_HIGH: f64 = 0.60;
+/// Diesel exhaust-gas recirculation rate at no load (fraction of the charge).
+const DIESEL_EGR_NO_LOAD: f64 = 0.45;
+/// Diesel combustion-duration factor on the ideal cycle (see `Model::burn`).
+const DIESEL_BURN: f64 = 0.88;
 /// Pumping work of a deactivated cylinder (trapped-gas heat loss and blow-by), bar.
 const PMEP_DEACTIVATED_BAR: f64 = 0.12;
 
@@ -35,6 +42,16 @@ pub(crate) fn smoothstep(t: f64) -> f64 {
     let t = t.clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
 }
+
+/// Share of a low-speed friction reduction acting at `n_rpm`: 1 up to 500 rpm, falling smoothly
+/// to 0 at 3,000 rpm. Cam-follower contacts run in boundary lubrication at low speed, where
+/// valvetrain friction is highest, and approach hydrodynamic lubrication by about 3,000 rpm.
+pub(crate) fn low_speed_share(n_rpm: f64) -> f64 {
+    1.0 - smoothstep((n_rpm - 500.0) / 2500.0)
+}
+
+/// Stroke (m) of the reference diesel whose speeds set the diesel shape terms (2.2 L four).
+const DIESEL_REF_STROKE_M: f64 = 0.094;
 
 /// Ideal Otto-cycle efficiency `1 - r^(1-γ)`.
 fn otto(r: f64, gamma: f64) -> f64 {
@@ -66,6 +83,17 @@ pub(crate) struct Model {
     flow_loss: f64,
     /// FMEP constant after friction reduction (bar).
     fmep0: f64,
+    /// Extra friction reduction at low speed (bar at idle; see [`low_speed_share`]).
+    fmep_low_speed: f64,
+    /// Rating of a rated design: (largest BMEP in bar, peak power in W, displacement in m³).
+    rating: Option<(f64, f64, f64)>,
+    /// Smallest air-fuel ratio of a deactivated diesel's firing cylinders.
+    deac_min_afr: Option<f64>,
+    /// Factor on the ideal-cycle efficiency for finite combustion duration: 0.93 for spark
+    /// ignition; lower for diesel, whose mixing-controlled burn adds a constant-pressure part.
+    burn: f64,
+    /// Speed scale of the diesel shape terms: a speed `n` acts as `n · stroke / 94 mm`.
+    diesel_speed_scale: f64,
     /// Heat-loss fraction at the reference point (charge 0.8, 2000 rpm, 86 mm bore).
     heat0: f64,
     /// Knock-onset charge multiplier (DI, cooled EGR, compression ratio).
@@ -100,6 +128,9 @@ pub(crate) struct SpeedTerms {
     heat_speed: f64,
     /// Charge at which knock-limited spark retard starts.
     x_knock: f64,
+    /// Largest charge the calibration allows per firing cylinder: `x_wot`, or less where a
+    /// rated design's BMEP or power limit binds.
+    pub(crate) x_max: f64,
 }
 
 /// One evaluated operating point, mean effective pressures over the whole displacement (bar).
@@ -119,24 +150,28 @@ impl Model {
         let bore_m = (4.0 * vcyl / (std::f64::consts::PI * d.stroke_to_bore)).cbrt();
         let di = d.injection == Injection::Direct;
         let egr = d.cooled_egr;
+        let e_charged = d.turbo.as_ref().is_some_and(|t| t.e_charger);
         let (cr_effective, cycle_factor, ve_cycle, cycle_unthrottle): (f64, f64, f64, f64) =
             match d.intake_closing {
                 IntakeClosing::Otto => (cr, 1.0, 1.0, 0.0),
                 IntakeClosing::Atkinson => (0.78 * cr, 0.97, 0.80, 0.15),
+                // An e-charger restores at low speed the charge that early closing gives up,
+                // so the e-charged Miller engine (eng23c) closes the intake valve earlier.
+                IntakeClosing::Miller if e_charged => (0.76 * cr, 0.97, 0.78, 0.25),
                 IntakeClosing::Miller => (0.82 * cr, 0.97, 0.85, 0.15),
             };
         let gamma = if diesel { 1.33 } else { 1.30 } + if egr { 0.005 } else { 0.0 };
         let boost = d.turbo.as_ref().map(|t| {
             let (n0, n1) = match (diesel, t.e_charger) {
                 (_, true) => (600.0, 1100.0),
-                (true, false) => (900.0, 1800.0),
+                (true, false) => (800.0, 1600.0),
                 (false, false) => (1000.0, 2000.0),
             };
             (t.max_boost_ratio, n0, n1)
         });
         let turbo = boost.is_some();
         let (ve_peak_rpm, ve_fall_low, ve_fall_high) = match (diesel, turbo, d.vvl) {
-            (true, _, _) => (2500.0, 0.20, 0.25),
+            (true, _, _) => (2500.0, 0.20, DIESEL_VE_FALL_HIGH),
             (false, true, _) => (3500.0, 0.20, 0.22),
             (false, false, true) => (4300.0, 0.22, 0.60),
             (false, false, false) => (4300.0, 0.30, 0.60),
@@ -145,7 +180,7 @@ impl Model {
         let vvt_unthrottle: f64 = match (d.vvt, d.valvetrain) {
             (false, _) => 0.0,
             (true, Valvetrain::Dohc) => 0.20,
-            (true, Valvetrain::Sohc) => 0.10,
+            (true, Valvetrain::Sohc | Valvetrain::Ohv) => 0.10,
         };
         let unthrottle = (vvt_unthrottle
             + if d.vvl { 0.10 } else { 0.0 }
@@ -160,9 +195,10 @@ impl Model {
             (false, true) => (0.15, 0.80, 1.40),
         };
         let enrich_max = if egr { 0.4 * enrich_max } else { enrich_max };
+        let stroke_m = d.stroke_to_bore * bore_m;
         Model {
             diesel,
-            stroke_m: d.stroke_to_bore * bore_m,
+            stroke_m,
             bore_m,
             cr,
             eta_ideal: otto(cr, gamma) * cycle_factor,
@@ -175,6 +211,17 @@ impl Model {
             unthrottle: if diesel { 0.0 } else { unthrottle },
             flow_loss: if turbo { 0.55 } else { 0.45 },
             fmep0: d.fmep_constant_bar - d.friction_reduction_bar,
+            fmep_low_speed: d.friction_reduction_low_speed_bar,
+            rating: d
+                .max_bmep_bar
+                .map(|b| (b, d.peak_power_kw * 1e3, d.displacement_l * 1e-3)),
+            deac_min_afr: d.deac.as_ref().and_then(|dd| dd.min_air_fuel_ratio),
+            burn: if diesel { DIESEL_BURN } else { 0.93 },
+            diesel_speed_scale: if diesel {
+                stroke_m / DIESEL_REF_STROKE_M
+            } else {
+                1.0
+            },
             heat0: if diesel { 0.11 } else { 0.124 },
             knock_scale,
             enrich_max,
@@ -211,7 +258,10 @@ impl Model {
     /// Speed-dependent terms at `n_rpm`.
     pub(crate) fn speed_terms(&self, n_rpm: f64) -> SpeedTerms {
         let n = n_rpm.max(100.0);
-        let rel = (n - self.ve_peak_rpm) / self.ve_peak_rpm;
+        // Diesel shape terms follow mean piston speed: a long-stroke engine breathes, boosts
+        // and mixes at a lower speed.
+        let ns = n * self.diesel_speed_scale;
+        let rel = (ns - self.ve_peak_rpm) / self.ve_peak_rpm;
         let fall = if rel < 0.0 {
             self.ve_fall_low
         } else {
@@ -220,28 +270,120 @@ impl Model {
         let ve = self.ve_scale * self.ve_level * (1.0 - fall * rel * rel).max(0.4);
         let boost = match self.boost {
             None => 1.0,
-            Some((b, n0, n1)) => 1.0 + (b - 1.0) * smoothstep((n - n0) / (n1 - n0)),
+            Some((b, n0, n1)) => 1.0 + (b - 1.0) * smoothstep((ns - n0) / (n1 - n0)),
         };
         let sp = 2.0 * self.stroke_m * n / 60.0;
         let x_na = Self::charge_at_boost(ve, 1.0);
         let mut x_wot = Self::charge_at_boost(ve, boost);
         if self.diesel {
             // Smoke limit: full-load fuel at λ = 1.45 at low speed, 1.30 above 2500 rpm.
-            let lam_min = 1.45 - 0.15 * smoothstep((n - 1000.0) / 1500.0);
+            let lam_min = 1.45 - 0.15 * smoothstep((ns - 1000.0) / 1500.0);
             x_wot /= lam_min;
         }
         let knock_speed = 0.70 + 0.20 * smoothstep((n - 1000.0) / 3000.0);
-        SpeedTerms {
+        let mut st = SpeedTerms {
             n_rpm: n,
             sp,
             ve,
             boost,
             x_wot,
             x_na: if self.diesel { x_na / 1.45 } else { x_na },
-            fmep_speed: self.fmep0 + CF_SPEED * sp + CF_SPEED2 * sp * sp,
+            fmep_speed: self.fmep0 - self.fmep_low_speed * low_speed_share(n)
+                + CF_SPEED * sp
+                + CF_SPEED2 * sp * sp,
             heat_speed: (n / 2000.0).powf(-0.2) * (0.086 / self.bore_m),
             x_knock: knock_speed * self.knock_scale,
+            x_max: x_wot,
+        };
+        if let Some((bmep_max, power_w, vd)) = self.rating {
+            // Rated design: the least of breathing, the BMEP limit and the constant-power line.
+            let cap = bmep_max.min(power_w * 120.0 / (vd * n) / 1e5);
+            if self.eval(&st, st.x_wot, 1.0).bmep > cap {
+                st.x_max = self.charge_for_bmep(&st, 1.0, cap, st.x_wot);
+            }
         }
+        st
+    }
+
+    /// Multiplies the rated power of a rated design's constant-power line by `f`.
+    pub(crate) fn scale_rated_power(&mut self, f: f64) {
+        if let Some(r) = &mut self.rating {
+            r.1 *= f;
+        }
+    }
+
+    /// Charge ratio at which `frac` of the cylinders firing make `target` BMEP (bar), within
+    /// (0, x_hi]; Illinois regula falsi on the increasing function BMEP(x).
+    pub(crate) fn charge_for_bmep(
+        &self,
+        st: &SpeedTerms,
+        frac: f64,
+        target: f64,
+        x_hi: f64,
+    ) -> f64 {
+        let f = |x: f64| self.eval(st, x, frac).bmep - target;
+        let (mut a, mut b) = (1e-4, x_hi);
+        let (mut fa, mut fb) = (f(a), f(b));
+        if fa >= 0.0 {
+            return a;
+        }
+        if fb <= 0.0 {
+            return b;
+        }
+        let mut side = 0;
+        for _ in 0..100 {
+            let c = (a * fb - b * fa) / (fb - fa);
+            let fc = f(c);
+            if fc.abs() < 1e-10 || (b - a) < 1e-12 {
+                return c;
+            }
+            if fc * fb > 0.0 {
+                b = c;
+                fb = fc;
+                if side == -1 {
+                    fa *= 0.5;
+                }
+                side = -1;
+            } else {
+                a = c;
+                fa = fc;
+                if side == 1 {
+                    fb *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        0.5 * (a + b)
+    }
+
+    /// Largest charge per firing cylinder with `frac` of the cylinders firing: the calibrated
+    /// full load `x_max`, and for a deactivated diesel also the smallest air-fuel ratio
+    /// ("minimum air fuel ratio was limited to 20:1", eng46/eng3c/eng1c).
+    pub(crate) fn charge_limit(&self, st: &SpeedTerms, frac: f64) -> f64 {
+        let Some(afr_min) = self.deac_min_afr.filter(|_| self.diesel && frac < 1.0) else {
+            return st.x_max;
+        };
+        // Exhaust gas recirculation displaces fresh air, most at light load ("little EGR at
+        // high load", eng45): an EGR rate of 45% at no load falling linearly to 0 at full load.
+        let afr = |x: f64| {
+            let load = (frac * x / st.x_wot).clamp(0.0, 1.0);
+            let fresh = 1.0 - DIESEL_EGR_NO_LOAD * (1.0 - load);
+            self.afr_stoich * fresh * self.intake_and_fuel(st, x, frac).1 / x
+        };
+        if afr(st.x_max) >= afr_min {
+            return st.x_max;
+        }
+        // Air-fuel ratio falls as fuel rises (boost grows more slowly than fuel).
+        let (mut lo, mut hi) = (1e-4, st.x_max);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if afr(mid) >= afr_min {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
     }
 
     /// Gross indicated efficiency of the active cylinders at charge `x` (SI: fresh-air charge
@@ -249,7 +391,7 @@ impl Model {
     fn eta_indicated(&self, st: &SpeedTerms, x: f64) -> f64 {
         let xl = x.max(0.02);
         let heat = self.heat0 * st.heat_speed * (xl / 0.8).powf(-0.2);
-        let low_load = 1.0 - if self.diesel { 0.12 } else { 0.26 } * (-xl / 0.15).exp();
+        let low_load = 1.0 - if self.diesel { 0.20 } else { 0.26 } * (-xl / 0.15).exp();
         let phasing = if self.diesel {
             // Longer injection and later combustion at high fuel ratio.
             1.0 - 0.05 * (xl / st.x_wot).min(1.2)
@@ -260,7 +402,7 @@ impl Model {
             let d = (d * d + KNOCK_SOFT * KNOCK_SOFT).sqrt() - KNOCK_SOFT;
             1.0 - KNOCK_LOSS_MAX * (1.0 - (-d / KNOCK_SPAN).exp())
         };
-        self.eta_ideal * (1.0 - heat) * 0.93 * low_load * phasing
+        self.eta_ideal * (1.0 - heat) * self.burn * low_load * phasing
     }
 
     /// Air-fuel equivalence ratio λ at charge `x` (SI enrichment near full load).
@@ -270,13 +412,14 @@ impl Model {
     }
 
     /// Intake manifold pressure (bar), fresh-air charge ratio and fuel MEP (bar) of a firing
-    /// cylinder at charge `x`.
-    fn intake_and_fuel(&self, st: &SpeedTerms, x: f64) -> (f64, f64, f64) {
+    /// cylinder at charge `x` with `frac` of the cylinders firing.
+    fn intake_and_fuel(&self, st: &SpeedTerms, x: f64, frac: f64) -> (f64, f64, f64) {
         let q1 = self.fuel_mep_per_charge();
         if self.diesel {
-            // Unthrottled; the variable-geometry turbine raises boost with load.
-            let load = (x / st.x_wot).clamp(0.0, 1.0);
-            let pr = 1.0 + (st.boost - 1.0) * (0.2 + 0.8 * load);
+            // Unthrottled; the variable-geometry turbine raises boost with the engine's fuel
+            // flow (exhaust energy), so deactivated cylinders' missing flow costs boost.
+            let load = (frac * x / st.x_wot).clamp(0.0, 1.0);
+            let pr = 1.0 + (st.boost - 1.0) * (0.05 + 0.95 * load);
             return (P_AMB_BAR * pr, Self::charge_at_boost(st.ve, pr), x * q1);
         }
         let pr_air = Self::boost_for_charge(st.ve, x);
@@ -306,7 +449,7 @@ impl Model {
 
     /// Evaluates the engine with `frac` of its cylinders firing at charge `x` each.
     pub(crate) fn eval(&self, st: &SpeedTerms, x: f64, frac: f64) -> Point {
-        let (p_im, air, q) = self.intake_and_fuel(st, x);
+        let (p_im, air, q) = self.intake_and_fuel(st, x, frac);
         let eta = self.eta_indicated(st, x);
         let rich = if self.diesel {
             1.0
@@ -376,6 +519,8 @@ pub(crate) fn motoring_bmep_estimate(
         turbo: None,
         deac: None,
         friction_reduction_bar: 0.0,
+        friction_reduction_low_speed_bar: 0.0,
+        max_bmep_bar: None,
         fmep_constant_bar: 0.40,
         idle_speed_rpm: 650.0,
         max_speed_rpm: 6500.0,

@@ -1,11 +1,11 @@
 //! Tests of the engine map generator, scaling and CSV input; expectations come from the report's
-//! tables (64, 66) and from energy balance.
+//! tables (64, 66) and from energy balance. Every preset is checked in `tests_presets`.
 
 use std::f64::consts::PI;
 
 use super::{
     peak_power_of, DeacDesign, EngineDesign, EngineMap, FuelKind, Injection, IntakeClosing,
-    TurboDesign, PRESET_NAMES,
+    TurboDesign,
 };
 use crate::error::Error;
 use crate::units::rpm_to_radps;
@@ -21,29 +21,6 @@ fn map(name: &str) -> EngineMap {
 
 fn kg_per_h(kgps: f64) -> f64 {
     kgps * 3600.0
-}
-
-/// Table 66 warm-idle figure each preset is checked against, and the tolerance: 2% where the
-/// friction constant was calibrated on it, 5% where the figure is a prediction.
-fn table66(name: &str) -> (f64, f64) {
-    match name {
-        "eng01" => (0.364, 0.02),
-        "eng02" => (0.355, 0.02),
-        "eng03" => (0.350, 0.02),
-        // eng04 = eng03 + DEAC: checked against eng03's row (Table 66's 0.380 is the generic
-        // figure of every DEAC engine; see the docs).
-        "eng04" => (0.350, 0.02),
-        "eng12" => (0.230, 0.02),
-        "eng13" => (0.200, 0.02),
-        "eng14" => (0.200, 0.05),
-        "eng18" => (0.380, 0.02),
-        "eng19" | "eng21" | "eng40" => (0.380, 0.05),
-        "eng23b" => (0.229, 0.05),
-        "eng32" => (0.328, 0.02),
-        "eng33" | "eng34" => (0.328, 0.05),
-        "eng36" | "eng37" | "eng38" | "eng39" => (0.236, 0.05),
-        _ => panic!("no Table 66 figure for {name}"),
-    }
 }
 
 #[test]
@@ -94,59 +71,6 @@ fn eng12_turbo_power_idle_and_na_line() {
         .position(|&w| (w - rpm_to_radps(3000.0)).abs() < 1e-9)
         .unwrap();
     assert!(m.na_torque_nm[i] < 0.85 * m.wot_torque_nm[i]);
-}
-
-#[test]
-fn every_preset_is_sane_and_matches_table66() {
-    for name in PRESET_NAMES {
-        let d = EngineDesign::preset(name).unwrap();
-        d.validate().unwrap();
-        let m = EngineMap::generate(&d).unwrap();
-        assert!(
-            (m.peak_power_w() / (d.peak_power_kw * 1e3) - 1.0).abs() < 0.005,
-            "{name}"
-        );
-        let (fig, tol) = table66(name);
-        let idle = kg_per_h(m.idle_fuel_kgps);
-        assert!(
-            (idle / fig - 1.0).abs() < tol,
-            "{name}: idle {idle} vs {fig}"
-        );
-        let (eff, _, _) = m.peak_efficiency();
-        assert!((0.34..0.41).contains(&eff), "{name}: {eff}");
-        // The peak-power calibration keeps breathing within a plausible band.
-        let scale = d.breathing_scale().unwrap();
-        assert!(
-            (0.75..1.3).contains(&scale),
-            "{name}: breathing scale {scale}"
-        );
-        let nt = m.torque_nm.len();
-        assert_eq!(m.torque_nm[0], 0.0);
-        assert!(m.torque_nm[nt - 1] > m.peak_torque_nm());
-        let mut grids = vec![&m.fuel_kgps];
-        if let Some(dm) = &m.deac {
-            grids.push(&dm.fuel_kgps);
-        }
-        for g in grids {
-            assert_eq!(g.len(), nt * m.speed_radps.len());
-            for row in g.chunks(nt) {
-                assert!(row[0] > 0.0 && row.iter().all(|f| f.is_finite()), "{name}");
-                assert!(
-                    row.windows(2).all(|p| p[1] > p[0]),
-                    "{name}: fuel not increasing"
-                );
-            }
-        }
-        for i in 0..m.speed_radps.len() {
-            assert!(
-                m.wot_torque_nm[i] >= 0.0 && m.ctt_torque_nm[i] < 0.0,
-                "{name}"
-            );
-        }
-        m.validate().unwrap();
-        assert!(m.speed_radps[0] < m.idle_speed_radps);
-        assert_eq!(*m.speed_radps.last().unwrap(), m.max_speed_radps);
-    }
 }
 
 #[test]
@@ -318,6 +242,8 @@ fn validation_and_serde() {
     d.deac = Some(DeacDesign {
         active_cylinders: 4,
         advanced: false,
+        max_bmep_bar: None,
+        min_air_fuel_ratio: None,
     });
     assert!(
         matches!(d.validate(), Err(Error::Param { ref field, .. }) if field == "deac.active_cylinders")
@@ -482,59 +408,4 @@ fn csv_path_reads_and_reports_io_errors() {
         EngineMap::from_csv_path(&path),
         Err(Error::Io { .. })
     ));
-}
-
-/// Prints the figures quoted in docs/engine-map-generator.md (`cargo test -- --nocapture`).
-#[test]
-fn print_bsfc_table() {
-    println!("engine | breathing scale | peak kW | peak N m | idle kg/h | peak BTE @ rpm/bar | BSFC g/kWh at 1500/2, 2000/8, 3000/12 bar | at peak");
-    for name in PRESET_NAMES {
-        let m = map(name);
-        let (e, w, t) = m.peak_efficiency();
-        let bsfc = |n: f64, b: f64| {
-            let (w, t) = (rpm_to_radps(n), torque_at_bmep(&m, b));
-            let mark = if t > m.wot_torque_at(w) { "*" } else { "" };
-            format!("{:.0}{mark}", m.bsfc_g_per_kwh(w, t))
-        };
-        let deac = m.deac.as_ref().map(|d| {
-            let dm = EngineMap {
-                fuel_kgps: d.fuel_kgps.clone(),
-                ..m.clone()
-            };
-            let (w, t) = (rpm_to_radps(2000.0), torque_at_bmep(&m, 2.0));
-            format!(
-                " | deac idle {:.3}, 2000/2 {:.0} vs {:.0}",
-                kg_per_h(d.fuel_kgps[m.torque_nm.len()]),
-                dm.bsfc_g_per_kwh(w, t),
-                m.bsfc_g_per_kwh(w, t)
-            )
-        });
-        println!(
-            "{name} | {:.3} | {:.1} | {:.1} | {:.3} | {:.3} @ {:.0}/{:.1} | {}, {}, {} | {:.0}{}",
-            EngineDesign::preset(name)
-                .unwrap()
-                .breathing_scale()
-                .unwrap(),
-            m.peak_power_w() / 1e3,
-            m.peak_torque_nm(),
-            kg_per_h(m.idle_fuel_kgps),
-            e,
-            w / rpm_to_radps(1.0),
-            t * 4.0 * PI / m.displacement_m3 / 1e5,
-            bsfc(1500.0, 2.0),
-            bsfc(2000.0, 8.0),
-            bsfc(3000.0, 12.0),
-            m.bsfc_g_per_kwh(w, t),
-            deac.unwrap_or_default()
-        );
-    }
-}
-
-#[test]
-fn tmp_dump_baseline() {
-    for name in PRESET_NAMES {
-        let dir = std::env::var("DUMP_DIR").unwrap_or_else(|_| "/tmp/em_new".into());
-        std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(format!("{dir}/{name}.csv"), map(name).to_csv_string()).unwrap();
-    }
 }
