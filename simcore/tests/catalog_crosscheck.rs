@@ -373,3 +373,91 @@ fn hdpuv_values_equal_the_tables() {
         assert_eq!(t.final_drive, num(&r[12]));
     }
 }
+
+#[test]
+fn remaining_tables_equal_the_typed_catalog() {
+    let Some(dir) = shared() else { return };
+    let t38 = read(&dir, "t38_ldv_performance_categories.csv");
+    for r in &t38[1..] {
+        let class = VehicleClass::ALL
+            .into_iter()
+            .find(|k| k.table_label() == &r[0])
+            .unwrap();
+        let d = ClassData::get(class, r[1].parse().unwrap()).unwrap();
+        assert_eq!(d.table38_0_60_s, num(&r[2]));
+    }
+    let t42 = read(&dir, "t42_ldv_tire_radius_stats_my2020.csv");
+    let stats = simcore::catalog::classes::tire_radius_stats().unwrap();
+    assert_eq!(stats.len(), t42.len() - 1);
+    for (s, r) in stats.iter().zip(&t42[1..]) {
+        assert_eq!(
+            (s.vehicle_class.as_str(), s.premium),
+            (&r[0], &r[1] == "yes")
+        );
+        assert_eq!(
+            (s.count, s.mean_m, s.p50_m),
+            (num(&r[3]), num(&r[4]), num(&r[8]))
+        );
+    }
+    let t56 = read(&dir, "t56_transmission_technologies.csv");
+    let tech = transmissions::technologies().unwrap();
+    for (t, r) in tech.iter().zip(&t56[1..]) {
+        assert_eq!(
+            (
+                t.simulation_name.as_str(),
+                t.transmission_type.as_str(),
+                t.description.as_str()
+            ),
+            (&r[0], &r[1], &r[2])
+        );
+    }
+    let t65 = read(&dir, "t65_fuel_characteristics.csv");
+    let fuel = simcore::catalog::fuels::gasoline_components().unwrap();
+    for (f, r) in fuel.iter().zip(&t65[1..]) {
+        assert_eq!(f.fluid, &r[0]);
+        assert_eq!(
+            [
+                f.mass_fraction,
+                f.atoms_cho[0],
+                f.atoms_cho[1],
+                f.atoms_cho[2],
+                f.density_kg_per_m3,
+                f.lhv_mj_per_kg
+            ],
+            [1, 2, 3, 4, 5, 6].map(|i| num(&r[i]))
+        );
+    }
+    for (file, events) in [
+        (
+            "t03_f150_10speed_shift_events.csv",
+            simcore::catalog::validation::f150_test().unwrap(),
+        ),
+        (
+            "t04_argonne_10speed_shift_events.csv",
+            simcore::catalog::validation::argonne_10_speed().unwrap(),
+        ),
+    ] {
+        let rows = read(&dir, file);
+        for (e, r) in events.iter().zip(&rows[1..]) {
+            assert_eq!(e.cycle, &r[0]);
+            assert_eq!(e.total as f64, num(&r[rows[0].len() - 1]));
+            for (a, b, n) in &e.pairs {
+                assert_eq!(
+                    *n as f64,
+                    num(&r[col(&rows, &format!("shifts_{a}_to_{b}"))]),
+                    "{file} {a}-{b}"
+                );
+            }
+        }
+    }
+    let pg = transmissions::planetary("Planetary Gear").unwrap();
+    let t59 = read(&dir, "t59_ldv_gear_ratios.csv");
+    let r = t59.iter().find(|r| &r[0] == "Planetary Gear").unwrap();
+    assert_eq!(
+        (pg.sun_teeth as f64, pg.ring_teeth as f64),
+        (
+            num(&r[col(&t59, "sun_gear_teeth")]),
+            num(&r[col(&t59, "ring_gear_teeth")])
+        )
+    );
+}

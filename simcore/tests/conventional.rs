@@ -123,10 +123,12 @@ fn same_input_gives_bitwise_identical_results() {
 fn ten_speed_pickup_shift_counts_match_table_4() {
     // Table 4 counts upshift events (its columns are upshift pairs: 1-3 = one per launch).
     let veh = example("pickup.toml");
+    let table4 = simcore::catalog::validation::argonne_10_speed().unwrap();
+    let report = |label: &str| table4.iter().find(|c| c.cycle == label).unwrap().total as f64;
     for (c, report) in [
-        (BuiltinCycle::Udds, 73.0),
-        (BuiltinCycle::Hwfet, 13.0),
-        (BuiltinCycle::Us06, 46.0),
+        (BuiltinCycle::Udds, report("UDDS")),
+        (BuiltinCycle::Hwfet, report("Highway")),
+        (BuiltinCycle::Us06, report("US06")),
     ] {
         let (r, _) = run_cycle(&veh, c, 0.1, false).unwrap();
         let n = r.shifts.up as f64;

@@ -177,6 +177,29 @@ pub struct ClassData {
     pub target_0_60_s: f64,
     /// 50-80 mph target (s, Table 73).
     pub target_50_80_s: f64,
+    /// The 0-60 mph time of Table 38 ("Vehicle classification and performance categories"). It
+    /// disagrees with Table 73 for most rows; sizing uses Table 73, the table the report's "Vehicle
+    /// Technical Specifications" section gives as the sizing targets.
+    pub table38_0_60_s: f64,
+    /// Payload for sizing (kg): 900 kg for pickups (Vehicle Technical Specifications), none otherwise.
+    pub payload_kg: f64,
+    /// Towing requirement (kg): 3000 kg pickup base, 4500 kg pickup premium, none otherwise.
+    pub towing_kg: f64,
+}
+
+/// Effective tyre radius statistics of MY 2020 vehicles (Table 42), the basis of Table 43.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TireRadiusStats {
+    /// Class label as normalised in the seed table.
+    pub vehicle_class: String,
+    /// Premium vehicles (`yes`/`no`).
+    pub premium: bool,
+    /// Number of vehicles.
+    pub count: f64,
+    /// Mean (m).
+    pub mean_m: f64,
+    /// Median (m).
+    pub p50_m: f64,
 }
 
 fn value(
@@ -244,6 +267,24 @@ impl ClassData {
             )?,
             target_0_60_s: v(table!("t73_ldv_performance_times.csv"), "time_0_60_mph_s")?,
             target_50_80_s: v(table!("t73_ldv_performance_times.csv"), "time_50_80_mph_s")?,
+            table38_0_60_s: v(
+                table!("t38_ldv_performance_categories.csv"),
+                "time_0_60_mph_s",
+            )?,
+            payload_kg: if class == VehicleClass::Pickup {
+                scalar("ldv_sizing_payload_pickup")?
+            } else {
+                0.0
+            },
+            towing_kg: match (class, perf) {
+                (VehicleClass::Pickup, Performance::Base) => {
+                    scalar("ldv_sizing_towing_pickup_base")?
+                }
+                (VehicleClass::Pickup, Performance::Premium) => {
+                    scalar("ldv_sizing_towing_pickup_premium")?
+                }
+                _ => 0.0,
+            },
         })
     }
 
@@ -286,6 +327,29 @@ impl ClassData {
             self.performance,
         )
     }
+}
+
+/// Every row of Table 42.
+pub fn tire_radius_stats() -> Result<Vec<TireRadiusStats>> {
+    let (n, text) = table!("t42_ldv_tire_radius_stats_my2020.csv");
+    let t = CsvTable::parse(n, text)?;
+    (0..t.rows.len())
+        .map(|i| {
+            Ok(TireRadiusStats {
+                vehicle_class: t.rows[i][0].clone(),
+                premium: t.rows[i][1] == "yes",
+                count: t.num(i, t.col("count")?)?,
+                mean_m: t.num(i, t.col("mean_m")?)?,
+                p50_m: t.num(i, t.col("p50_m")?)?,
+            })
+        })
+        .collect()
+}
+
+fn scalar(name: &str) -> Result<f64> {
+    let (n, text) = table!("scalars.csv");
+    let t = CsvTable::parse(n, text)?;
+    t.num(t.find(name)?, t.col("value")?)
 }
 
 /// Cold-start penalties of Table 72 (fractions) for bags 1 and 2 of the FTP.
@@ -335,6 +399,14 @@ mod tests {
         assert_eq!(c.gearbox_mass_kg("6au").unwrap(), 60.0);
         assert_eq!(c.final_drive_ratio("6au", false).unwrap(), 3.31);
         assert_eq!(c.final_drive_ratio("10au", true).unwrap(), 3.59);
+        assert_eq!(
+            (c.table38_0_60_s, c.payload_kg, c.towing_kg),
+            (8.0, 0.0, 0.0)
+        );
+        let p = ClassData::get(VehicleClass::Pickup, Performance::Premium).unwrap();
+        assert_eq!((p.payload_kg, p.towing_kg), (900.0, 4500.0));
+        let stats = super::tire_radius_stats().unwrap();
+        assert_eq!(stats.len(), 12);
     }
 
     #[test]

@@ -7,7 +7,7 @@
 //! `levels` (mass, aero and rolling-resistance reduction levels), `hdpuv` (heavy-duty pickups and
 //! vans: Tables 39, 44-46, 55, 60-61 and the HD weight regressions), `batpac` (battery packs:
 //! Tables 16-37), `electrification` (electric machines, SOC windows, fuel cell and hydrogen:
-//! Tables 68-70 and the report's figures).
+//! Tables 68-70 and the report's figures), `validation` (shift events of Tables 3-4).
 
 pub mod batpac;
 pub mod classes;
@@ -17,6 +17,7 @@ pub mod fuels;
 pub mod hdpuv;
 pub mod levels;
 pub mod transmissions;
+pub mod validation;
 
 use crate::error::{Error, Result};
 

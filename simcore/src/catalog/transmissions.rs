@@ -167,6 +167,68 @@ pub fn get(name: &str) -> Result<TransmissionData> {
     })
 }
 
+/// A row of Table 56: the transmission technology and the source of its efficiency.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TechnologyRow {
+    /// Simulation name as printed (`6AU`, `10AUp`).
+    pub simulation_name: String,
+    /// Transmission type.
+    pub transmission_type: String,
+    /// Description and source.
+    pub description: String,
+}
+
+/// Every row of Table 56 (the 5AU and 6AU have a base and a premium row).
+pub fn technologies() -> Result<Vec<TechnologyRow>> {
+    let t = CsvTable::parse(
+        "t56_transmission_technologies.csv",
+        include_str!(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/data/catalog/t56_transmission_technologies.csv"
+        )),
+    )?;
+    Ok(t.rows
+        .iter()
+        .map(|r| TechnologyRow {
+            simulation_name: r[0].clone(),
+            transmission_type: r[1].clone(),
+            description: r[2].clone(),
+        })
+        .collect())
+}
+
+/// A planetary gear set of Table 59, recorded for the power-split powertrains.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlanetaryGear {
+    /// Sun gear teeth.
+    pub sun_teeth: u32,
+    /// Ring gear teeth.
+    pub ring_teeth: u32,
+}
+
+impl PlanetaryGear {
+    /// Ring-to-sun ratio.
+    pub fn ratio(&self) -> f64 {
+        self.ring_teeth as f64 / self.sun_teeth as f64
+    }
+}
+
+/// The planetary gear of the power-split HEV (`Planetary Gear`, Prius) or the Voltec.
+pub fn planetary(row: &str) -> Result<PlanetaryGear> {
+    let t = CsvTable::parse(
+        "t59_ldv_gear_ratios.csv",
+        include_str!(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/data/catalog/t59_ldv_gear_ratios.csv"
+        )),
+    )?;
+    let i = t.find(row)?;
+    Ok(PlanetaryGear {
+        sun_teeth: t.num(i, t.col("sun_gear_teeth")?)? as u32,
+        ring_teeth: t.num(i, t.col("ring_gear_teeth")?)? as u32,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::get;
@@ -185,5 +247,9 @@ mod tests {
         );
         assert_eq!(get("CVT").unwrap().ratios, vec![3.172, 0.529]);
         assert!(get("11AU").is_err());
+        let p = super::planetary("Planetary Gear").unwrap();
+        assert_eq!((p.sun_teeth, p.ring_teeth), (30, 78));
+        assert_eq!(super::planetary("Voltec").unwrap().ring_teeth, 83);
+        assert_eq!(super::technologies().unwrap().len(), 15);
     }
 }
