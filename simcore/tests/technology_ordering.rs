@@ -2,7 +2,8 @@
 //! the process report describes as an improvement lowers the combined two-cycle fuel consumption of
 //! the same vehicle. Each vehicle is sized at MR0 with the 8AU; AERO and ROLL steps inherit that
 //! engine, MR3 is sized anew (report "Vehicle Sizing Process"). A step that does not improve must be
-//! listed in `EXCEPTIONS`, with the reason that docs/technology-ordering.md explains.
+//! listed in `EXCEPTIONS`, with the reason that docs/technology-ordering.md explains. eng26, the
+//! Atkinson engine Table 64 reserves for power-split hybrids, is not a conventional technology step.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -14,7 +15,14 @@ use simcore::vehicle::{build, VehicleSpec};
 const CLASSES: [&str; 5] = ["compact", "midsize", "small_suv", "midsize_suv", "pickup"];
 
 /// Engine steps (from, to) the report describes as improvements.
-const ENGINE_STEPS: [(&str, &str, &str); 17] = [
+const ENGINE_STEPS: [(&str, &str, &str); 24] = [
+    ("eng01", "eng5b", "SOHC with level-1 friction reduction"),
+    ("eng01", "eng22b", "Atkinson CR14"),
+    ("eng01", "eng32", "Atkinson CR13 DI"),
+    ("eng01", "eng17", "diesel"),
+    ("eng45", "eng46", "diesel cylinder deactivation"),
+    ("eng18", "eng40", "advanced deactivation with CR11"),
+    ("eng23b", "eng23c", "Miller with e-charger"),
     ("eng01", "eng02", "VVL"),
     ("eng02", "eng03", "DI and CR 11"),
     ("eng03", "eng04", "cylinder deactivation"),
