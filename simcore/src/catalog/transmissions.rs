@@ -112,6 +112,16 @@ const ENTRIES: [(&str, GearboxKind, &str, &str, &str); 14] = [
     ("6DM", GearboxKind::Manual, "6DCT", "6dct", "6dm"),
 ];
 
+fn table59() -> Result<CsvTable> {
+    CsvTable::parse(
+        "t59_ldv_gear_ratios.csv",
+        include_str!(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/data/catalog/t59_ldv_gear_ratios.csv"
+        )),
+    )
+}
+
 /// Every catalog transmission name.
 pub fn names() -> Vec<&'static str> {
     ENTRIES.iter().map(|e| e.0).collect()
@@ -133,13 +143,7 @@ pub fn get(name: &str) -> Result<TransmissionData> {
             name: name.into(),
             known: names().join(", "),
         })?;
-    let t = CsvTable::parse(
-        "t59_ldv_gear_ratios.csv",
-        include_str!(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/data/catalog/t59_ldv_gear_ratios.csv"
-        )),
-    )?;
+    let t = table59()?;
     let row = t.find(e.2)?;
     let ratios = if e.1.is_cvt() {
         vec![
@@ -215,13 +219,7 @@ impl PlanetaryGear {
 
 /// The planetary gear of the power-split HEV (`Planetary Gear`, Prius) or the Voltec.
 pub fn planetary(row: &str) -> Result<PlanetaryGear> {
-    let t = CsvTable::parse(
-        "t59_ldv_gear_ratios.csv",
-        include_str!(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/data/catalog/t59_ldv_gear_ratios.csv"
-        )),
-    )?;
+    let t = table59()?;
     let i = t.find(row)?;
     Ok(PlanetaryGear {
         sun_teeth: t.num(i, t.col("sun_gear_teeth")?)? as u32,

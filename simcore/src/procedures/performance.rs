@@ -55,23 +55,33 @@ pub fn acceleration_times(veh: &Vehicle) -> Result<AccelerationTimes> {
         mph_to_mps(60.0),
         mph_to_mps(80.0),
     ];
-    let t = crossing_times(veh, &marks)?;
+    let (t_ivm, t) = full_pedal_run(veh, 0.0, &marks)?;
+    let t0 = t_ivm.unwrap_or(0.0);
     Ok(AccelerationTimes {
-        zero_to_thirty_s: t.1[0] - t.0,
-        zero_to_sixty_s: t.1[2] - t.0,
-        fifty_to_eighty_s: t.1[3] - t.1[1],
+        zero_to_thirty_s: t[0] - t0,
+        zero_to_sixty_s: t[2] - t0,
+        fifty_to_eighty_s: t[3] - t[1],
     })
 }
 
-/// Full pedal from standstill: the IVM time and the time each speed of `marks` (increasing, m/s)
-/// is first reached, interpolated within the step.
-fn crossing_times(veh: &Vehicle, marks: &[f64; 4]) -> Result<(f64, [f64; 4])> {
-    let test = format!("0-{:.0} mph", mps_to_mph(marks[3]));
-    let mut st = veh.powertrain.initial_state();
+/// Full pedal from speed `v0` (standstill, or a steady start in the gear the economical map holds,
+/// which then kicks down): the time the vehicle has moved 1 ft (IVM) and the time each speed of
+/// `marks` (increasing, m/s) is first reached, both interpolated within the step.
+fn full_pedal_run<const N: usize>(
+    veh: &Vehicle,
+    v0: f64,
+    marks: &[f64; N],
+) -> Result<(Option<f64>, [f64; N])> {
+    let test = format!("{:.0}-{:.0} mph", mps_to_mph(v0), mps_to_mph(marks[N - 1]));
+    let mut st = if v0 > 0.0 {
+        veh.powertrain.state_at_speed(&veh.body, v0)
+    } else {
+        veh.powertrain.initial_state()
+    };
     let dt = PERFORMANCE_STEP_S;
-    let (mut t, mut x, mut v) = (0.0_f64, 0.0_f64, 0.0_f64);
+    let (mut t, mut x, mut v) = (0.0_f64, 0.0_f64, v0);
     let mut t_ivm = None;
-    let mut times = [f64::NAN; 4];
+    let mut times = [f64::NAN; N];
     let mut next = 0;
     while t < MAX_TIME_S {
         let out = veh.powertrain.step(
@@ -90,12 +100,12 @@ fn crossing_times(veh: &Vehicle, marks: &[f64; 4]) -> Result<(f64, [f64; 4])> {
         if t_ivm.is_none() && x_next >= M_PER_FT {
             t_ivm = Some(t + (M_PER_FT - x) / (x_next - x).max(1e-12) * dt);
         }
-        while next < marks.len() && out.v_next >= marks[next] {
+        while next < N && out.v_next >= marks[next] {
             times[next] = t + (marks[next] - v) / (out.v_next - v).max(1e-12) * dt;
             next += 1;
         }
-        if next == marks.len() {
-            return Ok((t_ivm.unwrap_or(0.0), times));
+        if next == N {
+            return Ok((t_ivm, times));
         }
         t += dt;
         x = x_next;
@@ -114,48 +124,13 @@ fn crossing_times(veh: &Vehicle, marks: &[f64; 4]) -> Result<(f64, [f64; 4])> {
 /// economical map holds (a rolling start kicks down first). From standstill with `ivm`, the
 /// clock starts once the vehicle has moved 1 ft.
 pub fn acceleration_time(veh: &Vehicle, v0: f64, v1: f64, ivm: bool) -> Result<f64> {
-    let test = format!("{:.0}-{:.0} mph", mps_to_mph(v0), mps_to_mph(v1));
-    let mut st = if v0 > 0.0 {
-        veh.powertrain.state_at_speed(&veh.body, v0)
+    let (t_ivm, [t1]) = full_pedal_run(veh, v0, &[v1])?;
+    let start = if ivm && v0 == 0.0 {
+        t_ivm.unwrap_or(0.0)
     } else {
-        veh.powertrain.initial_state()
+        0.0
     };
-    let dt = PERFORMANCE_STEP_S;
-    let (mut t, mut x, mut v) = (0.0_f64, 0.0_f64, v0);
-    let mut t_start = if ivm && v0 == 0.0 { None } else { Some(0.0) };
-    while t < MAX_TIME_S {
-        let out = veh.powertrain.step(
-            &veh.body,
-            &mut st,
-            Demand::FullThrottle,
-            &StepEnv { v, grade: 0.0, dt },
-        );
-        if !out.v_next.is_finite() {
-            return Err(Error::Performance {
-                test,
-                reason: format!("non-finite speed at t = {t:.2} s"),
-            });
-        }
-        let x_next = x + 0.5 * (v + out.v_next) * dt;
-        if t_start.is_none() && x_next >= M_PER_FT {
-            let f = (M_PER_FT - x) / (x_next - x).max(1e-12);
-            t_start = Some(t + f * dt);
-        }
-        if out.v_next >= v1 {
-            let f = (v1 - v) / (out.v_next - v).max(1e-12);
-            return Ok(t + f * dt - t_start.unwrap_or(0.0));
-        }
-        t += dt;
-        x = x_next;
-        v = out.v_next;
-    }
-    Err(Error::Performance {
-        test,
-        reason: format!(
-            "the vehicle reaches only {:.1} mph after {MAX_TIME_S} s at full pedal",
-            mps_to_mph(v)
-        ),
-    })
+    Ok(t1 - start)
 }
 
 /// Largest full-load wheel force (N) at speed `v` over all gears (or CVT ratios), with losses.
