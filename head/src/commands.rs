@@ -250,3 +250,48 @@ pub fn size(path: &Path, json_out: bool) -> Result<String> {
     }
     Ok(out)
 }
+
+/// `cafesim plan`: validates and expands a study and prints its counts.
+pub fn plan(path: &Path, json_out: bool) -> Result<String> {
+    let t0 = std::time::Instant::now();
+    let study = crate::study::load(path)?;
+    let variants = study.variants.len();
+    let references = study.references();
+    let cycles = variants * study.cycles_per_variant();
+    let jobs = references + variants;
+    if json_out {
+        return Ok(format!(
+            "{}\n",
+            serde_json::to_string_pretty(&json!({
+                "study": study.name,
+                "study_hash": format!("{:016x}", study.hash),
+                "variants": variants,
+                "references": references,
+                "dependents": variants - references,
+                "jobs": { "sizing": references, "simulation": variants, "total": jobs },
+                "cycles": cycles,
+                "procedures": study.procedures.iter().map(|p| p.to_string()).collect::<Vec<_>>(),
+            }))?
+        ));
+    }
+    let mut out = String::new();
+    let _ = writeln!(out, "study        {} ({:016x})", study.name, study.hash);
+    let _ = writeln!(out, "variants     {variants}");
+    let _ = writeln!(out, "references   {references} (sized)");
+    let _ = writeln!(
+        out,
+        "dependents   {} (inherit engine power and masses)",
+        variants - references
+    );
+    let _ = writeln!(
+        out,
+        "jobs         {jobs} ({references} sizing + {variants} simulation)"
+    );
+    let _ = writeln!(
+        out,
+        "cycles       {cycles} ({} per variant)",
+        study.cycles_per_variant()
+    );
+    let _ = writeln!(out, "planned in   {:.2} s", t0.elapsed().as_secs_f64());
+    Ok(out)
+}

@@ -3,6 +3,7 @@
 //!
 //! # Layout
 //! - [`commands`]: the `simulate` and `size` commands (vehicle file in, summary out).
+//! - [`study`]: study files, their validation and expansion into variants and references.
 //! - [`plot`]: PNG plot of an engine's BSFC map.
 //! - [`catalog_cmd`]: the `catalog` command (the technology catalog as tables or JSON).
 //!
@@ -12,3 +13,4 @@
 pub mod catalog_cmd;
 pub mod commands;
 pub mod plot;
+pub mod study;

@@ -36,6 +36,15 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Validate and expand a study, and print what running it takes (variants, references, jobs,
+    /// cycles) without running it.
+    Plan {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the technology catalog, or write an engine's generated map.
     Catalog {
         #[command(subcommand)]
@@ -109,6 +118,7 @@ fn main() -> ExitCode {
             json,
         }),
         Command::Size { vehicle, json } => cafesim_head::commands::size(&vehicle, json),
+        Command::Plan { study, json } => cafesim_head::commands::plan(&study, json),
         Command::Catalog { what } => {
             use cafesim_head::catalog_cmd::{engine, list, Listing};
             match what {

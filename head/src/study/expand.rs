@@ -1,0 +1,400 @@
+//! Validation and expansion of a study: every name is checked against the catalog (with the line
+//! it stands on), the technology lists are combined, exclusion rules applied, and each variant is
+//! marked as a reference (sized) or a dependent that inherits its reference's sized values
+//! (report "Vehicle Sizing Process", "Inheritance").
+
+use std::collections::HashMap;
+use std::ops::Range;
+use std::str::FromStr;
+
+use simcore::catalog::classes::{Performance, VehicleClass};
+use simcore::catalog::levels::{Fleet, Level, LevelEffect, LevelKind};
+use simcore::catalog::{engines, transmissions};
+use simcore::components::engine_map::EngineDesign;
+use simcore::procedures::Procedure;
+use toml::Spanned;
+
+use super::keys::{Dim, VariantKey, DIMS};
+use super::spec::{ExcludeRule, InheritanceSpec, StudySpec};
+use super::StudyError;
+
+/// A variant: an index into each dimension's name list, and where its sizing comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Variant {
+    /// Index into each dimension (see [`Dim`]).
+    pub dims: [u16; DIMS],
+    /// `None` for a reference (sized); otherwise the index of the variant it inherits from.
+    pub reference: Option<u32>,
+}
+
+/// An expanded, validated study.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// Name.
+    pub name: String,
+    /// Hash of the study file's bytes (FNV-1a, 64 bit), recorded with every result.
+    pub hash: u64,
+    /// The names of each dimension, in the study's order.
+    pub names: [Vec<String>; DIMS],
+    /// Procedures run on every variant.
+    pub procedures: Vec<Procedure>,
+    /// Every variant; references come before their dependents.
+    pub variants: Vec<Variant>,
+}
+
+impl Study {
+    /// The key of a variant (`midsize/base/conv/eng01/6AU/MR0/AERO0/ROLL0`).
+    pub fn key(&self, v: &Variant) -> VariantKey {
+        VariantKey::from_parts(std::array::from_fn(|d| {
+            self.names[d][v.dims[d] as usize].as_str()
+        }))
+    }
+
+    /// Number of references (variants that are sized).
+    pub fn references(&self) -> usize {
+        self.variants
+            .iter()
+            .filter(|v| v.reference.is_none())
+            .count()
+    }
+
+    /// Cycles simulated per variant by the study's procedures.
+    pub fn cycles_per_variant(&self) -> usize {
+        self.procedures
+            .iter()
+            .map(|p| if *p == Procedure::Epa2Cycle { 2 } else { 1 })
+            .sum()
+    }
+}
+
+/// FNV-1a over bytes.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+struct Ctx<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+impl Ctx<'_> {
+    fn line(&self, span: Range<usize>) -> usize {
+        1 + self.text.as_bytes()[..span.start.min(self.text.len())]
+            .iter()
+            .filter(|b| **b == b'\n')
+            .count()
+    }
+
+    fn err<T>(&self, s: &Spanned<String>, reason: String) -> Result<T, StudyError> {
+        Err(StudyError::Invalid {
+            file: self.file.into(),
+            line: self.line(s.span()),
+            reason,
+        })
+    }
+}
+
+/// Checks one name of a dimension against the catalog.
+fn check_name(cx: &Ctx<'_>, dim: Dim, s: &Spanned<String>) -> Result<(), StudyError> {
+    let name = s.get_ref().as_str();
+    let bad = |e: simcore::Error| cx.err(s, format!("{}: {e}", dim.field()));
+    match dim {
+        Dim::Class => VehicleClass::from_str(name).map(|_| ()).or_else(bad),
+        Dim::Performance => Performance::from_str(name).map(|_| ()).or_else(bad),
+        Dim::Powertrain => {
+            if name == "conv" {
+                Ok(())
+            } else {
+                cx.err(
+                    s,
+                    format!("powertrains: `{name}` is not modelled yet (known: conv)"),
+                )
+            }
+        }
+        Dim::Engine => {
+            let e = engines::get(name).or_else(|e| bad(e).map(|_| unreachable!()))?;
+            if e.fleet != Fleet::LightDuty {
+                return cx.err(s, format!("engines: `{name}` is a heavy-duty engine (Table 67); light-duty studies take Table 64 engines"));
+            }
+            if EngineDesign::preset(name).is_none() {
+                return cx.err(s, format!("engines: no generated map for `{name}`"));
+            }
+            Ok(())
+        }
+        Dim::Transmission => transmissions::get(name).map(|_| ()).or_else(bad),
+        Dim::MassReduction | Dim::Aero | Dim::Rolling => {
+            let kind = match dim {
+                Dim::MassReduction => LevelKind::MassReduction,
+                Dim::Aero => LevelKind::Aero,
+                _ => LevelKind::Rolling,
+            };
+            let level = Level::from_str(name).or_else(|e| bad(e).map(|_| unreachable!()))?;
+            if level.kind != kind {
+                return cx.err(
+                    s,
+                    format!("{}: `{name}` is not a {} level", dim.field(), kind.prefix()),
+                );
+            }
+            LevelEffect::get(level, Fleet::LightDuty)
+                .map(|_| ())
+                .or_else(bad)
+        }
+    }
+}
+
+/// Validates a list: known names, no duplicates; returns the names in order.
+fn check_list(cx: &Ctx<'_>, dim: Dim, list: &[Spanned<String>]) -> Result<Vec<String>, StudyError> {
+    if list.is_empty() {
+        return Err(StudyError::Invalid {
+            file: cx.file.into(),
+            line: 1,
+            reason: format!("`{}` is empty", dim.field()),
+        });
+    }
+    let mut seen: HashMap<&str, &Spanned<String>> = HashMap::new();
+    for s in list {
+        check_name(cx, dim, s)?;
+        if let Some(first) = seen.insert(s.get_ref().as_str(), s) {
+            return cx.err(
+                s,
+                format!("{}: `{}` is listed twice (first on line {}): its variants would have duplicate keys", dim.field(), s.get_ref(), cx.line(first.span())),
+            );
+        }
+    }
+    Ok(list.iter().map(|s| s.get_ref().clone()).collect())
+}
+
+/// An exclusion rule as a mask per dimension (`None`: matches every value).
+type Mask = [Option<Vec<bool>>; DIMS];
+
+fn rule_mask(
+    cx: &Ctx<'_>,
+    rule: &ExcludeRule,
+    names: &[Vec<String>; DIMS],
+) -> Result<Mask, StudyError> {
+    let lists: [&Option<Vec<Spanned<String>>>; DIMS] = [
+        &rule.classes,
+        &rule.performance,
+        &rule.powertrains,
+        &rule.engines,
+        &rule.transmissions,
+        &rule.mass_reduction,
+        &rule.aero,
+        &rule.rolling,
+    ];
+    let mut mask: Mask = Default::default();
+    for (d, list) in lists.iter().enumerate() {
+        if let Some(list) = list {
+            let mut m = vec![false; names[d].len()];
+            for s in list {
+                check_name(cx, Dim::ALL[d], s)?;
+                if let Some(i) = names[d].iter().position(|n| n == s.get_ref()) {
+                    m[i] = true;
+                }
+            }
+            mask[d] = Some(m);
+        }
+    }
+    Ok(mask)
+}
+
+fn excluded(masks: &[Mask], dims: &[u16; DIMS]) -> Option<usize> {
+    masks.iter().position(|m| {
+        m.iter()
+            .enumerate()
+            .all(|(d, md)| md.as_ref().is_none_or(|v| v[dims[d] as usize]))
+    })
+}
+
+/// The report's light-duty conventional rule, in the study's own terms.
+fn default_inheritance() -> InheritanceSpec {
+    let s = |v: &str| Spanned::new(0..0, v.to_string());
+    InheritanceSpec {
+        reference_transmission: s("6AU"),
+        reference_aero: s("AERO0"),
+        reference_rolling: s("ROLL0"),
+        mass_reduction_from: vec![(s("MR1"), s("MR0")), (s("MR2"), s("MR0"))],
+    }
+}
+
+/// Validates and expands a study file's text.
+pub fn expand(file: &str, text: &str) -> Result<Study, StudyError> {
+    let spec: StudySpec = toml::from_str(text).map_err(|e| {
+        let line = e.span().map_or(1, |s| {
+            1 + text.as_bytes()[..s.start.min(text.len())]
+                .iter()
+                .filter(|b| **b == b'\n')
+                .count()
+        });
+        StudyError::Invalid {
+            file: file.into(),
+            line,
+            reason: e.message().to_string(),
+        }
+    })?;
+    let cx = Ctx { file, text };
+    let lists: [&Vec<Spanned<String>>; DIMS] = [
+        &spec.classes,
+        &spec.performance,
+        &spec.powertrains,
+        &spec.engines,
+        &spec.transmissions,
+        &spec.mass_reduction,
+        &spec.aero,
+        &spec.rolling,
+    ];
+    let mut names: [Vec<String>; DIMS] = Default::default();
+    for d in 0..DIMS {
+        names[d] = check_list(&cx, Dim::ALL[d], lists[d])?;
+    }
+    let mut procedures = Vec::new();
+    for p in &spec.procedures {
+        procedures.push(
+            Procedure::from_str(p.get_ref()).or_else(|e| cx.err(p, format!("procedures: {e}")))?,
+        );
+    }
+    if procedures.is_empty() {
+        return Err(StudyError::Invalid {
+            file: file.into(),
+            line: 1,
+            reason: "`procedures` is empty".into(),
+        });
+    }
+    let masks = spec
+        .exclude
+        .iter()
+        .map(|r| rule_mask(&cx, r, &names))
+        .collect::<Result<Vec<_>, _>>()?;
+
+    // Inheritance: reference values must be in the study; MR chains must end at a sized level.
+    let inh = spec.inheritance.clone().unwrap_or_else(default_inheritance);
+    let index_in = |d: Dim, s: &Spanned<String>| -> Result<u16, StudyError> {
+        match names[d as usize].iter().position(|n| n == s.get_ref()) {
+            Some(i) => Ok(i as u16),
+            None if s.span().is_empty() => Err(StudyError::Invalid {
+                file: file.into(),
+                line: 1,
+                reason: format!(
+                    "the default inheritance rule needs {} `{}` in `{}`",
+                    d.field(),
+                    s.get_ref(),
+                    d.field()
+                ),
+            }),
+            None => cx.err(
+                s,
+                format!(
+                    "inheritance: `{}` is not among the study's {}",
+                    s.get_ref(),
+                    d.field()
+                ),
+            ),
+        }
+    };
+    let ref_trans = index_in(Dim::Transmission, &inh.reference_transmission)?;
+    let ref_aero = index_in(Dim::Aero, &inh.reference_aero)?;
+    let ref_roll = index_in(Dim::Rolling, &inh.reference_rolling)?;
+    let n_mr = names[Dim::MassReduction as usize].len();
+    let mut mr_from: Vec<Option<(u16, &Spanned<String>)>> = vec![None; n_mr];
+    for (from, to) in &inh.mass_reduction_from {
+        // Levels of the rule that the study does not use are ignored (a study may omit MR1).
+        let (Some(f), Some(t)) = (
+            names[Dim::MassReduction as usize]
+                .iter()
+                .position(|n| n == from.get_ref()),
+            names[Dim::MassReduction as usize]
+                .iter()
+                .position(|n| n == to.get_ref()),
+        ) else {
+            continue;
+        };
+        mr_from[f] = Some((t as u16, from));
+    }
+    let mut mr_sized = vec![0u16; n_mr];
+    for (start, sized) in mr_sized.iter_mut().enumerate() {
+        let mut at = start as u16;
+        for _ in 0..=n_mr {
+            match mr_from[at as usize] {
+                Some((next, _)) => at = next,
+                None => break,
+            }
+        }
+        if mr_from[at as usize].is_some() {
+            let (_, s) = mr_from[start].expect("a chain starts with a rule");
+            return cx.err(
+                s,
+                format!(
+                    "inheritance: mass-reduction levels inherit in a cycle starting at `{}`",
+                    s.get_ref()
+                ),
+            );
+        }
+        *sized = at;
+    }
+
+    // Expansion: references first, then dependents.
+    let sizes: [usize; DIMS] = std::array::from_fn(|d| names[d].len());
+    let total: usize = sizes.iter().product();
+    let mut all = Vec::with_capacity(total);
+    let mut dims = [0u16; DIMS];
+    for _ in 0..total {
+        if excluded(&masks, &dims).is_none() {
+            all.push(dims);
+        }
+        for d in (0..DIMS).rev() {
+            dims[d] += 1;
+            if (dims[d] as usize) < sizes[d] {
+                break;
+            }
+            dims[d] = 0;
+        }
+    }
+    let reference_of = |v: &[u16; DIMS]| -> Option<[u16; DIMS]> {
+        let mut r = *v;
+        r[Dim::Transmission as usize] = ref_trans;
+        r[Dim::Aero as usize] = ref_aero;
+        r[Dim::Rolling as usize] = ref_roll;
+        r[Dim::MassReduction as usize] = mr_sized[v[Dim::MassReduction as usize] as usize];
+        (r != *v).then_some(r)
+    };
+    let mut variants: Vec<Variant> = Vec::with_capacity(all.len());
+    let mut index: HashMap<[u16; DIMS], u32> = HashMap::with_capacity(all.len());
+    for v in all.iter().filter(|v| reference_of(v).is_none()) {
+        index.insert(*v, variants.len() as u32);
+        variants.push(Variant {
+            dims: *v,
+            reference: None,
+        });
+    }
+    for v in all.iter() {
+        let Some(r) = reference_of(v) else { continue };
+        let Some(&ri) = index.get(&r) else {
+            let rule = excluded(&masks, &r)
+                .map_or(String::new(), |i| format!(" (exclude rule {})", i + 1));
+            let key = |d: &[u16; DIMS]| {
+                VariantKey::from_parts(std::array::from_fn(|k| names[k][d[k] as usize].as_str()))
+            };
+            return Err(StudyError::Invalid {
+                file: file.into(),
+                line: 1,
+                reason: format!("`{}` inherits from `{}`, which the study excludes{rule}: an impossible combination", key(v), key(&r)),
+            });
+        };
+        variants.push(Variant {
+            dims: *v,
+            reference: Some(ri),
+        });
+    }
+    Ok(Study {
+        name: spec.name,
+        hash: fnv1a(text.as_bytes()),
+        names,
+        procedures,
+        variants,
+    })
+}

@@ -1,0 +1,88 @@
+//! The study file (TOML): which technologies to combine, what to exclude, how variants inherit
+//! their sizing, and which procedures to run. Every list entry keeps its position in the file, so
+//! a bad name is reported with its line.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+/// A study as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    /// Study name.
+    pub name: String,
+    /// Vehicle classes (`compact`, `midsize`, `small_suv`, `midsize_suv`, `pickup`).
+    pub classes: Vec<Spanned<String>>,
+    /// Performance categories (`base`, `premium`).
+    pub performance: Vec<Spanned<String>>,
+    /// Powertrains (`conv`; the electrified ones come with their models).
+    pub powertrains: Vec<Spanned<String>>,
+    /// Engines (catalog names).
+    pub engines: Vec<Spanned<String>>,
+    /// Transmissions (catalog names).
+    pub transmissions: Vec<Spanned<String>>,
+    /// Mass-reduction levels (`MR0`..).
+    pub mass_reduction: Vec<Spanned<String>>,
+    /// Drag-reduction levels (`AERO0`..).
+    pub aero: Vec<Spanned<String>>,
+    /// Rolling-resistance levels (`ROLL0`..).
+    pub rolling: Vec<Spanned<String>>,
+    /// Procedures to run on every variant (`epa2cycle`, `udds`, `hwfet`, `us06`).
+    pub procedures: Vec<Spanned<String>>,
+    /// Combinations to leave out.
+    #[serde(default)]
+    pub exclude: Vec<ExcludeRule>,
+    /// How variants inherit from references (default: the report's light-duty conventional rule).
+    #[serde(default)]
+    pub inheritance: Option<InheritanceSpec>,
+}
+
+/// Leaves out every combination that matches all the fields given (an absent field matches all).
+/// E.g. `{ engines = ["eng26"], powertrains = ["conv"] }`: eng26 only in power-split hybrids.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ExcludeRule {
+    /// Why (printed by `cafesim plan`).
+    #[serde(default)]
+    pub reason: Option<String>,
+    /// Classes matched.
+    #[serde(default)]
+    pub classes: Option<Vec<Spanned<String>>>,
+    /// Performance categories matched.
+    #[serde(default)]
+    pub performance: Option<Vec<Spanned<String>>>,
+    /// Powertrains matched.
+    #[serde(default)]
+    pub powertrains: Option<Vec<Spanned<String>>>,
+    /// Engines matched.
+    #[serde(default)]
+    pub engines: Option<Vec<Spanned<String>>>,
+    /// Transmissions matched.
+    #[serde(default)]
+    pub transmissions: Option<Vec<Spanned<String>>>,
+    /// Mass-reduction levels matched.
+    #[serde(default)]
+    pub mass_reduction: Option<Vec<Spanned<String>>>,
+    /// Drag levels matched.
+    #[serde(default)]
+    pub aero: Option<Vec<Spanned<String>>>,
+    /// Rolling levels matched.
+    #[serde(default)]
+    pub rolling: Option<Vec<Spanned<String>>>,
+}
+
+/// Inheritance rule: which variant is a reference, and where the others take their sizing from.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InheritanceSpec {
+    /// The reference's transmission (report: `6AU`).
+    pub reference_transmission: Spanned<String>,
+    /// The reference's drag level (report: `AERO0`).
+    pub reference_aero: Spanned<String>,
+    /// The reference's rolling level (report: `ROLL0`).
+    pub reference_rolling: Spanned<String>,
+    /// Mass-reduction levels that take their sizing from another level, as `[from, to]` pairs
+    /// (report: MR1 and MR2 inherit from MR0); every other level is sized anew.
+    #[serde(default)]
+    pub mass_reduction_from: Vec<(Spanned<String>, Spanned<String>)>,
+}

@@ -1,0 +1,115 @@
+//! Studies: expansion, inheritance and the refusals, each naming its line.
+
+use cafesim_head::study::{expand, Dim};
+
+const DEMO: &str = include_str!("../../studies/demo.toml");
+
+fn err(text: &str) -> String {
+    expand("s.toml", text).unwrap_err().to_string()
+}
+
+#[test]
+fn demo_expands_with_references_first_and_the_report_rule() {
+    let s = expand("demo.toml", DEMO).unwrap();
+    // 2 classes x 1 performance x 1 powertrain x 4 engines x 3 transmissions x 3 MR x 2 AERO x 2 ROLL.
+    assert_eq!(s.variants.len(), 2 * 4 * 3 * 3 * 2 * 2);
+    // References: one per class, engine and sized MR level (MR0, MR3; MR1 inherits from MR0).
+    assert_eq!(s.references(), 2 * 4 * 2);
+    let first_dependent = s
+        .variants
+        .iter()
+        .position(|v| v.reference.is_some())
+        .unwrap();
+    assert!(
+        s.variants[first_dependent..]
+            .iter()
+            .all(|v| v.reference.is_some()),
+        "references come first"
+    );
+    let keys: std::collections::HashSet<_> = s.variants.iter().map(|v| s.key(v)).collect();
+    assert_eq!(keys.len(), s.variants.len(), "keys are unique");
+    for v in &s.variants {
+        let key = s.key(v);
+        match v.reference {
+            None => {
+                let k = key.as_str();
+                assert!(
+                    k.contains("/6AU/") && k.ends_with("/AERO0/ROLL0") && !k.contains("/MR1/"),
+                    "{k}"
+                );
+            }
+            Some(r) => {
+                let r = &s.variants[r as usize];
+                assert!(r.reference.is_none(), "a reference is sized itself");
+                let rk = s.key(r);
+                let parts: Vec<&str> = key.as_str().split('/').collect();
+                let mr = if parts[5] == "MR1" { "MR0" } else { parts[5] };
+                let expected = format!(
+                    "{}/{}/{}/{}/6AU/{mr}/AERO0/ROLL0",
+                    parts[0], parts[1], parts[2], parts[3]
+                );
+                assert_eq!(rk.as_str(), expected, "reference of {key}");
+            }
+        }
+    }
+    assert_eq!(
+        s.names[Dim::Engine as usize],
+        vec!["eng01", "eng02", "eng12", "eng19"]
+    );
+}
+
+#[test]
+fn bad_names_duplicates_and_cycles_name_their_line() {
+    let e = err(&DEMO.replace("\"eng19\"", "\"eng99\""));
+    assert!(e.contains("line 7") && e.contains("eng99"), "{e}");
+    let e = err(&DEMO.replace("\"10AUp\"", "\"6AU\""));
+    assert!(
+        e.contains("line 8") && e.contains("twice") && e.contains("duplicate keys"),
+        "{e}"
+    );
+    let e = err(&DEMO.replace("\"MR3\"", "\"AERO3\""));
+    assert!(e.contains("line 9") && e.contains("not a MR level"), "{e}");
+    let e = err(&DEMO.replace("[\"conv\"]", "[\"bev\"]"));
+    assert!(
+        e.contains("line 6") && e.contains("not modelled yet"),
+        "{e}"
+    );
+    let e = err(&DEMO.replace("\"eng19\"", "\"eng4a\""));
+    assert!(e.contains("heavy-duty"), "{e}");
+    let e = err(&format!("{DEMO}colour = \"red\"\n"));
+    assert!(e.contains("colour"), "{e}");
+    let cyc = format!(
+        "{DEMO}[inheritance]\nreference_transmission = \"6AU\"\nreference_aero = \"AERO0\"\nreference_rolling = \"ROLL0\"\nmass_reduction_from = [[\"MR1\", \"MR3\"], [\"MR3\", \"MR1\"]]\n"
+    );
+    let e = err(&cyc);
+    assert!(e.contains("cycle") && e.contains("line 17"), "{e}");
+    let e = err(&DEMO.replace("\"6AU\", ", ""));
+    assert!(e.contains("6AU") && e.contains("inheritance"), "{e}");
+}
+
+#[test]
+fn an_excluded_reference_is_an_impossible_combination() {
+    let text = format!("{DEMO}[[exclude]]\nengines = [\"eng02\"]\ntransmissions = [\"6AU\"]\n");
+    let e = err(&text);
+    assert!(
+        e.contains("inherits from") && e.contains("eng02/6AU") && e.contains("exclude rule 1"),
+        "{e}"
+    );
+    // Excluding an engine entirely is fine.
+    let text = format!("{DEMO}[[exclude]]\nreason = \"test\"\nengines = [\"eng02\"]\n");
+    let s = expand("s.toml", &text).unwrap();
+    assert_eq!(s.variants.len(), 2 * 3 * 3 * 3 * 2 * 2);
+}
+
+#[test]
+fn the_full_light_duty_tree() {
+    let s = expand(
+        "ldv.toml",
+        include_str!("../../studies/ldv-conventional.toml"),
+    )
+    .unwrap();
+    // 5 classes x 2 x 31 engines (eng26 excluded) x 14 transmissions x 6 MR x 5 AERO x 4 ROLL.
+    assert_eq!(s.variants.len(), 5 * 2 * 31 * 14 * 6 * 5 * 4);
+    // Sized: MR0, MR3, MR4, MR5 of each class, performance and engine.
+    assert_eq!(s.references(), 5 * 2 * 31 * 4);
+}
