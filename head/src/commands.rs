@@ -295,3 +295,26 @@ pub fn plan(path: &Path, json_out: bool) -> Result<String> {
     let _ = writeln!(out, "planned in   {:.2} s", t0.elapsed().as_secs_f64());
     Ok(out)
 }
+
+/// `cafesim run`: runs a study in this process and writes `DATA/results.csv`.
+pub fn run(path: &Path, data: &Path, workers: Option<usize>, step: f64) -> Result<String> {
+    let study = crate::study::load(path)?;
+    let threads =
+        workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    std::fs::create_dir_all(data).with_context(|| format!("creating {}", data.display()))?;
+    let t0 = std::time::Instant::now();
+    let results = crate::local::run_study(&study, threads, step)?;
+    let secs = t0.elapsed().as_secs_f64();
+    let out = data.join("results.csv");
+    crate::local::write_csv(&study, &results, "local", &out)?;
+    let cycles = study.variants.len() * study.cycles_per_variant();
+    Ok(format!(
+        "{}: {} variants ({} sized) on {threads} threads in {secs:.1} s ({:.0} variants/s, {:.0} cycles/s); results in {}\n",
+        study.name,
+        results.len(),
+        study.references(),
+        results.len() as f64 / secs,
+        cycles as f64 / secs,
+        out.display()
+    ))
+}

@@ -4,6 +4,8 @@
 //! # Layout
 //! - [`commands`]: the `simulate` and `size` commands (vehicle file in, summary out).
 //! - [`study`]: study files, their validation and expansion into variants and references.
+//! - [`local`]: a whole study in this process on a rayon pool (the no-head baseline) and the CSV
+//!   export.
 //! - [`plot`]: PNG plot of an engine's BSFC map.
 //! - [`catalog_cmd`]: the `catalog` command (the technology catalog as tables or JSON).
 //!
@@ -12,5 +14,6 @@
 
 pub mod catalog_cmd;
 pub mod commands;
+pub mod local;
 pub mod plot;
 pub mod study;

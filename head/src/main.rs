@@ -36,6 +36,21 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run a study: size the references, simulate every variant, write the export (in this
+    /// process on a thread pool; the head with its workers comes with issue 4).
+    Run {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// Where results go (results.csv inside).
+        #[arg(long, default_value = "cafesim-data")]
+        data: PathBuf,
+        /// Threads (default: one per core).
+        #[arg(long)]
+        workers: Option<usize>,
+        /// Simulation step (s).
+        #[arg(long, default_value_t = 0.1)]
+        step: f64,
+    },
     /// Validate and expand a study, and print what running it takes (variants, references, jobs,
     /// cycles) without running it.
     Plan {
@@ -119,6 +134,12 @@ fn main() -> ExitCode {
         }),
         Command::Size { vehicle, json } => cafesim_head::commands::size(&vehicle, json),
         Command::Plan { study, json } => cafesim_head::commands::plan(&study, json),
+        Command::Run {
+            study,
+            data,
+            workers,
+            step,
+        } => cafesim_head::commands::run(&study, &data, workers, step),
         Command::Catalog { what } => {
             use cafesim_head::catalog_cmd::{engine, list, Listing};
             match what {

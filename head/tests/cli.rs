@@ -170,3 +170,43 @@ fn catalog_engine_writes_its_map_and_plot() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("eng99"));
 }
+
+#[test]
+fn run_writes_one_row_per_variant_and_dependents_carry_their_reference_power() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = cafesim(&[
+        "run",
+        "studies/demo.toml",
+        "--data",
+        dir.path().to_str().unwrap(),
+        "--workers",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut r = csv::Reader::from_path(dir.path().join("results.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|x| x == n).unwrap();
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(rows.len(), 288, "one row per variant of the demo study");
+    let keys: std::collections::HashSet<&str> = rows.iter().map(|r| &r[0]).collect();
+    assert_eq!(keys.len(), rows.len(), "exactly one result per variant");
+    let power: std::collections::HashMap<&str, &str> = rows
+        .iter()
+        .map(|r| (&r[0], &r[col("engine_power_kw")]))
+        .collect();
+    let mut inherited = 0;
+    for row in &rows {
+        if &row[col("sized_or_inherited")] == "inherited" {
+            inherited += 1;
+            let reference = &row[col("reference")];
+            assert_eq!(
+                power[&row[0]], power[reference],
+                "{} inherits {}",
+                &row[0], reference
+            );
+        } else {
+            assert!(row[col("binding_constraint")].len() > 3);
+        }
+    }
+    assert_eq!(inherited, 288 - 16);
+}

@@ -18,6 +18,8 @@
 //! - [`procedures`]: EPA two-cycle with cold-start correction, single cycles, performance tests.
 //! - [`sizing`]: performance targets and the conventional sizing loop.
 //! - [`catalog`]: the report's technology tables as typed data.
+//! - [`job`]: a job as a worker runs it (size a reference, or simulate a dependent with the values it
+//!   inherits) and its result record.
 
 pub mod catalog;
 pub mod components;
@@ -25,6 +27,7 @@ pub mod control;
 pub mod cycle;
 pub mod error;
 pub mod interp;
+pub mod job;
 pub mod powertrain;
 pub mod procedures;
 pub mod sim;

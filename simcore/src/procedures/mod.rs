@@ -19,7 +19,8 @@ use crate::vehicle::Vehicle;
 pub use epa_two_cycle::{run_two_cycle, run_two_cycle_traced, FtpResult, TwoCycleResult};
 
 /// A procedure the command line and the head can ask for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Procedure {
     /// FTP (UDDS, cold-corrected) + HWFET, combined 55/45.
     Epa2Cycle,

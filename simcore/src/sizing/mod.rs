@@ -30,7 +30,7 @@ const MAX_POWER_KW: f64 = 800.0;
 const MIN_POWER_KW: f64 = 20.0;
 
 /// Which specification sets the engine size.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Constraint {
     /// 0-60 mph.

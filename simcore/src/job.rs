@@ -1,0 +1,237 @@
+//! Jobs as a worker runs them: size a reference vehicle, or simulate a variant with the sized values
+//! it inherits, and return one result record. A job carries everything it needs (the variant's
+//! catalog key, the inherited values and their digest), so any worker gives bitwise-identical
+//! results for it.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::procedures::{run_cycle, run_two_cycle, Procedure};
+use crate::sizing::{size, Constraint};
+use crate::vehicle::{build, VehicleSpec};
+
+/// Sized values a dependent inherits from its reference (report "Inheritance": engine power and
+/// engine mass).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Inherited {
+    /// Engine peak power (kW).
+    pub engine_power_kw: f64,
+    /// Engine mass (kg).
+    pub engine_mass_kg: f64,
+}
+
+impl Inherited {
+    /// Digest of the values (FNV-1a over their bits), so a result records exactly what it used.
+    pub fn digest(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in self
+            .engine_power_kw
+            .to_bits()
+            .to_le_bytes()
+            .iter()
+            .chain(&self.engine_mass_kg.to_bits().to_le_bytes())
+        {
+            h ^= *b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        h
+    }
+}
+
+/// What a job does.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum JobKind {
+    /// Size the engine of a reference vehicle, then run its procedures.
+    SizeReference,
+    /// Run the procedures with the reference's sized values.
+    Dependent {
+        /// The reference's key.
+        reference: String,
+        /// The values inherited.
+        inherited: Inherited,
+    },
+}
+
+/// One job.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobSpec {
+    /// The variant's catalog key (`midsize/base/conv/eng01/6AU/MR0/AERO0/ROLL0`).
+    pub key: String,
+    /// Reference or dependent.
+    pub kind: JobKind,
+    /// Procedures to run.
+    pub procedures: Vec<Procedure>,
+    /// Simulation step (s).
+    pub step_s: f64,
+}
+
+/// The result record of a job: what the export and the compliance model read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobResult {
+    /// Variant key.
+    pub key: String,
+    /// Sized (reference) or inherited, and from which reference.
+    pub inherited_from: Option<String>,
+    /// Digest of the inherited values (0 for a reference).
+    pub inherited_digest: u64,
+    /// Engine peak power (kW).
+    pub engine_power_kw: f64,
+    /// Engine mass (kg).
+    pub engine_mass_kg: f64,
+    /// Curb mass (kg).
+    pub curb_mass_kg: f64,
+    /// Test mass (kg).
+    pub test_mass_kg: f64,
+    /// The binding sizing constraint (references only).
+    pub binding: Option<Constraint>,
+    /// FTP fuel consumption (gal/100 mi), cold-corrected (Eq 1).
+    pub ftp_gal_per_100mi: Option<f64>,
+    /// HWFET fuel consumption (gal/100 mi).
+    pub hwfet_gal_per_100mi: Option<f64>,
+    /// Combined fuel consumption (gal/100 mi), Eq 3.
+    pub combined_gal_per_100mi: Option<f64>,
+    /// FTP fuel economy (mpg).
+    pub ftp_mpg: Option<f64>,
+    /// HWFET fuel economy (mpg).
+    pub hwfet_mpg: Option<f64>,
+    /// Combined fuel economy (mpg).
+    pub combined_mpg: Option<f64>,
+    /// US06 fuel economy (mpg), when run.
+    pub us06_mpg: Option<f64>,
+    /// Upshifts on the UDDS, HWFET and US06 (as run).
+    pub upshifts: Vec<(String, u32)>,
+    /// Time outside the ±2 mph band, summed over the cycles run (s).
+    pub trace_miss_s: f64,
+    /// Simulator version.
+    pub simulator: String,
+}
+
+/// Runs a job.
+pub fn run_job(job: &JobSpec) -> Result<JobResult> {
+    if !(job.step_s > 0.0 && job.step_s <= 1.0) {
+        return Err(Error::param("job", "step_s", "must be in (0, 1] s"));
+    }
+    let mut spec = VehicleSpec::from_catalog_key(&job.key)?;
+    let dir = std::path::Path::new(".");
+    let (inherited_from, digest, binding) = match &job.kind {
+        JobKind::SizeReference => {
+            let s = size(&spec, dir)?;
+            spec.engine.power_kw = Some(s.engine_power_kw);
+            (None, 0, Some(s.binding))
+        }
+        JobKind::Dependent {
+            reference,
+            inherited,
+        } => {
+            spec.engine.power_kw = Some(inherited.engine_power_kw);
+            spec.engine.mass_kg = Some(inherited.engine_mass_kg);
+            (Some(reference.clone()), inherited.digest(), None)
+        }
+    };
+    let veh = build(&spec, dir)?;
+    let mut r = JobResult {
+        key: job.key.clone(),
+        inherited_from,
+        inherited_digest: digest,
+        // The sized (or inherited) value itself, so dependents carry their reference's bits.
+        engine_power_kw: spec.engine.power_kw.unwrap_or_else(|| veh.powertrain_peak_power_kw()),
+        engine_mass_kg: veh.masses.engine_kg,
+        curb_mass_kg: veh.masses.curb_kg,
+        test_mass_kg: veh.masses.test_kg,
+        binding,
+        ftp_gal_per_100mi: None,
+        hwfet_gal_per_100mi: None,
+        combined_gal_per_100mi: None,
+        ftp_mpg: None,
+        hwfet_mpg: None,
+        combined_mpg: None,
+        us06_mpg: None,
+        upshifts: Vec::new(),
+        trace_miss_s: 0.0,
+        simulator: crate::SIMULATOR_VERSION.to_string(),
+    };
+    for p in &job.procedures {
+        match p {
+            Procedure::Epa2Cycle => {
+                let t = run_two_cycle(&veh, job.step_s)?;
+                r.ftp_gal_per_100mi = Some(t.ftp.gal_per_100mi);
+                r.hwfet_gal_per_100mi = Some(t.hwfet.gal_per_100mi);
+                r.combined_gal_per_100mi = Some(t.combined_gal_per_100mi);
+                r.ftp_mpg = Some(t.ftp.mpg);
+                r.hwfet_mpg = Some(t.hwfet.mpg);
+                r.combined_mpg = Some(t.combined_mpg);
+                r.upshifts.push(("udds".into(), t.udds.shifts.up));
+                r.upshifts.push(("hwfet".into(), t.hwfet.shifts.up));
+                r.trace_miss_s += t.udds.trace_miss_s + t.hwfet.trace_miss_s;
+            }
+            single => {
+                let c = match single {
+                    Procedure::Udds => crate::cycle::BuiltinCycle::Udds,
+                    Procedure::Hwfet => crate::cycle::BuiltinCycle::Hwfet,
+                    _ => crate::cycle::BuiltinCycle::Us06,
+                };
+                let (c_r, _) = run_cycle(&veh, c, job.step_s, false)?;
+                if c == crate::cycle::BuiltinCycle::Us06 {
+                    r.us06_mpg = Some(c_r.mpg);
+                }
+                r.upshifts.push((c.to_string(), c_r.shifts.up));
+                r.trace_miss_s += c_r.trace_miss_s;
+            }
+        }
+    }
+    Ok(r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{run_job, JobKind, JobSpec};
+    use crate::procedures::Procedure;
+
+    #[test]
+    fn a_dependent_reproduces_its_reference_when_nothing_differs_but_the_rule() {
+        let reference = JobSpec {
+            key: "midsize/base/conv/eng01/6AU/MR0/AERO0/ROLL0".into(),
+            kind: JobKind::SizeReference,
+            procedures: vec![Procedure::Epa2Cycle],
+            step_s: 0.1,
+        };
+        let r = run_job(&reference).unwrap();
+        let inherited = super::Inherited {
+            engine_power_kw: r.engine_power_kw,
+            engine_mass_kg: r.engine_mass_kg,
+        };
+        // A dependent with the same technologies as its reference gives the same figures bit for bit.
+        let same = JobSpec {
+            kind: JobKind::Dependent {
+                reference: reference.key.clone(),
+                inherited,
+            },
+            ..reference.clone()
+        };
+        let d = run_job(&same).unwrap();
+        assert_eq!(
+            d.combined_gal_per_100mi.unwrap().to_bits(),
+            r.combined_gal_per_100mi.unwrap().to_bits()
+        );
+        assert_eq!(d.inherited_digest, inherited.digest());
+        // An 8AU dependent inherits the power and the engine mass, not the sizing.
+        let eight = JobSpec {
+            key: "midsize/base/conv/eng01/8AU/MR0/AERO0/ROLL0".into(),
+            kind: JobKind::Dependent {
+                reference: reference.key.clone(),
+                inherited,
+            },
+            ..reference
+        };
+        let e = run_job(&eight).unwrap();
+        assert_eq!(
+            (e.engine_power_kw, e.engine_mass_kg),
+            (r.engine_power_kw, r.engine_mass_kg)
+        );
+        assert!(e.binding.is_none() && r.binding.is_some());
+        assert!(
+            e.combined_gal_per_100mi.unwrap() < r.combined_gal_per_100mi.unwrap(),
+            "8AU beats 6AU"
+        );
+    }
+}
