@@ -1,11 +1,43 @@
 #![warn(missing_docs)]
-//! Wire protocol of cafesim: the versioned `cafesim.v1` package shared by the head and workers.
+//! Wire protocol of cafesim: the versioned `cafesim.v1` package shared by the head and workers,
+//! generated at build time from `proto/cafesim/v1/*.proto`.
 //!
 //! # Layout
+//! - [`pb`]: the generated messages and the worker and operator services.
 //! - [`PROTOCOL_VERSION`]: the version a worker states in its hello and the head checks.
-//!
-//! The service definitions (`proto/cafesim/v1/*.proto`) and their generated code arrive with the
-//! head/worker work (issue 4).
+//! - [`PAYLOAD_VERSION`]: the encoding version of job and result payloads.
+
+/// Generated code of `cafesim.v1`.
+#[allow(missing_docs, clippy::all)]
+pub mod pb {
+    tonic::include_proto!("cafesim.v1");
+}
 
 /// Protocol version checked on every worker hello.
 pub const PROTOCOL_VERSION: u32 = 1;
+
+/// Encoding version of [`pb::Payload`] bodies: 1 = JSON of simcore's `JobSpec` / `JobResult`.
+pub const PAYLOAD_VERSION: u32 = 1;
+
+#[cfg(test)]
+mod tests {
+    use super::pb::{worker_message, Hello, WorkerMessage};
+    use prost::Message;
+
+    #[test]
+    fn hello_round_trips_on_the_wire() {
+        let m = WorkerMessage {
+            body: Some(worker_message::Body::Hello(Hello {
+                protocol_version: super::PROTOCOL_VERSION,
+                build: "simcore 0.1.0".into(),
+                worker_name: "w1".into(),
+                free_slots: 2,
+                token: "secret".into(),
+            })),
+        };
+        let bytes = m.encode_to_vec();
+        assert_eq!(WorkerMessage::decode(bytes.as_slice()).unwrap(), m);
+        // A truncated message is an error, not a panic.
+        assert!(WorkerMessage::decode(&bytes[..bytes.len() - 3]).is_err());
+    }
+}

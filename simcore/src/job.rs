@@ -134,7 +134,10 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
         inherited_from,
         inherited_digest: digest,
         // The sized (or inherited) value itself, so dependents carry their reference's bits.
-        engine_power_kw: spec.engine.power_kw.unwrap_or_else(|| veh.powertrain_peak_power_kw()),
+        engine_power_kw: spec
+            .engine
+            .power_kw
+            .unwrap_or_else(|| veh.powertrain_peak_power_kw()),
         engine_mass_kg: veh.masses.engine_kg,
         curb_mass_kg: veh.masses.curb_kg,
         test_mass_kg: veh.masses.test_kg,
