@@ -296,25 +296,77 @@ pub fn plan(path: &Path, json_out: bool) -> Result<String> {
     Ok(out)
 }
 
-/// `cafesim run`: runs a study in this process and writes `DATA/results.csv`.
+/// `cafesim run`: runs a study in this process, storing results in `DATA/store`, then writes
+/// `DATA/results.csv`. A stopped run resumes: stored results are not run again.
 pub fn run(path: &Path, data: &Path, workers: Option<usize>, step: f64) -> Result<String> {
-    let study = crate::study::load(path)?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let study = crate::study::expand(&path.display().to_string(), &text)?;
     let threads =
         workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     std::fs::create_dir_all(data).with_context(|| format!("creating {}", data.display()))?;
+    let store = crate::store::Store::open(data, &study.name, study.hash, &text, true)?;
     let t0 = std::time::Instant::now();
-    let results = crate::local::run_study(&study, threads, step)?;
+    let summary = crate::local::run_study(&study, &store, threads, step)?;
     let secs = t0.elapsed().as_secs_f64();
     let out = data.join("results.csv");
-    crate::local::write_csv(&study, &results, "local", &out)?;
-    let cycles = study.variants.len() * study.cycles_per_variant();
+    crate::local::write_csv(&study, &store.all()?, &out)?;
+    let cycles = summary.ran * study.cycles_per_variant();
     Ok(format!(
-        "{}: {} variants ({} sized) on {threads} threads in {secs:.1} s ({:.0} variants/s, {:.0} cycles/s); results in {}\n",
+        "{}: {} variants ({} sized); ran {} jobs on {threads} threads in {secs:.1} s ({:.0} jobs/s, {:.0} cycles/s), {} already stored, {} conflicting results quarantined; results in {}\n",
         study.name,
-        results.len(),
+        study.variants.len(),
         study.references(),
-        results.len() as f64 / secs,
-        cycles as f64 / secs,
+        summary.ran,
+        summary.ran as f64 / secs.max(1e-9),
+        cycles as f64 / secs.max(1e-9),
+        summary.resumed,
+        summary.conflicts,
         out.display()
+    ))
+}
+
+/// Opens the store of `data` with the study it was created for.
+fn open_store(data: &Path) -> Result<(crate::study::Study, crate::store::Store)> {
+    let text = crate::store::Store::study_text(data)?;
+    let study = crate::study::expand("(the study stored with the run)", &text)?;
+    let store = crate::store::Store::open(data, &study.name, study.hash, &text, false)?;
+    Ok((study, store))
+}
+
+/// `cafesim status`: how far the run of `data` is.
+pub fn status(data: &Path) -> Result<String> {
+    let (study, store) = open_store(data)?;
+    let stored = store.all()?;
+    let refs_done = stored
+        .iter()
+        .filter(|(i, _)| study.variants[*i as usize].reference.is_none())
+        .count();
+    Ok(format!(
+        "study {} ({:016x}): {} of {} variants stored ({} of {} references), {} quarantined\n",
+        study.name,
+        study.hash,
+        stored.len(),
+        study.variants.len(),
+        refs_done,
+        study.references(),
+        store.quarantined()
+    ))
+}
+
+/// `cafesim export`: writes the stored results of `data` as CSV.
+pub fn export(data: &Path, format: &str, out: &Path) -> Result<String> {
+    if format != "csv" {
+        anyhow::bail!("--format `{format}`: only csv is written");
+    }
+    let (study, store) = open_store(data)?;
+    let stored = store.all()?;
+    crate::local::write_csv(&study, &stored, out)?;
+    Ok(format!(
+        "{} rows written to {} ({} of {} variants stored)\n",
+        stored.len(),
+        out.display(),
+        stored.len(),
+        study.variants.len()
     ))
 }

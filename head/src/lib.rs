@@ -3,6 +3,7 @@
 //!
 //! # Layout
 //! - [`commands`]: the `simulate` and `size` commands (vehicle file in, summary out).
+//! - [`store`]: the sled result store (first commit wins, flushed before it counts).
 //! - [`study`]: study files, their validation and expansion into variants and references.
 //! - [`local`]: a whole study in this process on a rayon pool (the no-head baseline) and the CSV
 //!   export.
@@ -16,4 +17,5 @@ pub mod catalog_cmd;
 pub mod commands;
 pub mod local;
 pub mod plot;
+pub mod store;
 pub mod study;

@@ -1,62 +1,104 @@
 //! Runs a whole study in this process on a rayon pool: references are sized first, then every
-//! dependent runs with the values it inherits. This is the no-head baseline of the distributed
-//! run (the same jobs, in one process), and writes the same export.
+//! dependent runs with the values its stored reference was sized to; results go to the store in
+//! flushed batches, so a run that stops resumes where it was. This is the no-head baseline of the
+//! distributed run (the same jobs, in one process). Also the CSV export from the store.
 
 use std::path::Path;
 
 use anyhow::{Context, Result};
 use rayon::prelude::*;
-use simcore::job::{run_job, Inherited, JobKind, JobResult, JobSpec};
+use std::collections::HashMap;
+
+use simcore::job::{run_job, Inherited, JobKind, JobSpec};
+
+use crate::store::{Commit, Store, StoredResult};
 
 use crate::study::{Dim, Study};
 
-/// Runs every job of a study on `threads` threads; results are in variant order.
-pub fn run_study(study: &Study, threads: usize, step_s: f64) -> Result<Vec<JobResult>> {
+/// Jobs run between two commits to the store.
+const BATCH: usize = 64;
+
+/// Outcome of a local run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunSummary {
+    /// Jobs run now.
+    pub ran: usize,
+    /// Jobs found already stored (a resumed run does not run them again).
+    pub resumed: usize,
+    /// Results that differed from a stored one (quarantined).
+    pub conflicts: usize,
+}
+
+/// Runs every job of a study that `store` does not hold yet, on `threads` threads: references
+/// first, then dependents with the values their (stored) reference was sized to. Results are
+/// committed in batches, each flushed before the next batch starts.
+pub fn run_study(study: &Study, store: &Store, threads: usize, step_s: f64) -> Result<RunSummary> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()?;
     let n_ref = study.references();
+    let mut summary = RunSummary {
+        ran: 0,
+        resumed: store.len(),
+        conflicts: 0,
+    };
     let job = |i: usize, kind: JobKind| JobSpec {
         key: study.key(&study.variants[i]).to_string(),
         kind,
         procedures: study.procedures.clone(),
         step_s,
     };
-    let refs: Vec<JobResult> = pool.install(|| {
-        (0..n_ref)
-            .into_par_iter()
-            .map(|i| {
-                run_job(&job(i, JobKind::SizeReference))
-                    .with_context(|| format!("sizing {}", study.key(&study.variants[i])))
-            })
-            .collect::<Result<Vec<_>>>()
-    })?;
-    let deps: Vec<JobResult> = pool.install(|| {
-        (n_ref..study.variants.len())
-            .into_par_iter()
-            .map(|i| {
-                let r = study.variants[i]
-                    .reference
-                    .expect("dependents follow the references") as usize;
-                let inherited = Inherited {
-                    engine_power_kw: refs[r].engine_power_kw,
-                    engine_mass_kg: refs[r].engine_mass_kg,
-                };
-                let kind = JobKind::Dependent {
-                    reference: refs[r].key.clone(),
-                    inherited,
-                };
-                run_job(&job(i, kind))
-                    .with_context(|| format!("simulating {}", study.key(&study.variants[i])))
-            })
-            .collect::<Result<Vec<_>>>()
-    })?;
-    Ok(refs.into_iter().chain(deps).collect())
+    for range in [0..n_ref, n_ref..study.variants.len()] {
+        let stored: HashMap<u32, StoredResult> = store.all()?.into_iter().collect();
+        let todo: Vec<usize> = range
+            .filter(|i| !stored.contains_key(&(*i as u32)))
+            .collect();
+        for chunk in todo.chunks(BATCH) {
+            let results: Vec<(u32, StoredResult)> = pool.install(|| {
+                chunk
+                    .par_iter()
+                    .map(|&i| {
+                        let v = &study.variants[i];
+                        let kind = match v.reference {
+                            None => JobKind::SizeReference,
+                            Some(r) => {
+                                let reference = stored.get(&r).with_context(|| {
+                                    format!("the reference of {} is not stored", study.key(v))
+                                })?;
+                                let inherited = Inherited {
+                                    engine_power_kw: reference.result.engine_power_kw,
+                                    engine_mass_kg: reference.result.engine_mass_kg,
+                                };
+                                JobKind::Dependent {
+                                    reference: reference.result.key.clone(),
+                                    inherited,
+                                }
+                            }
+                        };
+                        let result = run_job(&job(i, kind))
+                            .with_context(|| format!("running {}", study.key(v)))?;
+                        Ok((
+                            i as u32,
+                            StoredResult {
+                                result,
+                                worker: "local".into(),
+                                attempt: 1,
+                            },
+                        ))
+                    })
+                    .collect::<Result<Vec<_>>>()
+            })?;
+            let outcomes = store.commit(&results)?;
+            summary.ran += results.len();
+            summary.conflicts += outcomes.iter().filter(|o| **o == Commit::Conflict).count();
+        }
+    }
+    Ok(summary)
 }
 
 /// Writes the export: one row per variant with its technologies, sizing provenance, figures and
 /// the run's provenance (study hash, simulator version, worker, attempt).
-pub fn write_csv(study: &Study, results: &[JobResult], worker: &str, path: &Path) -> Result<()> {
+pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) -> Result<()> {
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
     let mut header: Vec<String> = vec!["key".into()];
@@ -88,7 +130,8 @@ pub fn write_csv(study: &Study, results: &[JobResult], worker: &str, path: &Path
     );
     w.write_record(&header)?;
     let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
-    for (v, r) in study.variants.iter().zip(results) {
+    for (idx, stored) in results {
+        let (v, r) = (&study.variants[*idx as usize], &stored.result);
         let mut row = vec![r.key.clone()];
         row.extend((0..Dim::ALL.len()).map(|d| study.names[d][v.dims[d] as usize].clone()));
         row.push(if r.inherited_from.is_some() {
@@ -123,8 +166,8 @@ pub fn write_csv(study: &Study, results: &[JobResult], worker: &str, path: &Path
         row.push(format!("{}", r.trace_miss_s));
         row.push(format!("{:016x}", study.hash));
         row.push(r.simulator.clone());
-        row.push(worker.into());
-        row.push("1".into());
+        row.push(stored.worker.clone());
+        row.push(stored.attempt.to_string());
         w.write_record(&row)?;
     }
     w.flush()?;

@@ -51,6 +51,24 @@ enum Command {
         #[arg(long, default_value_t = 0.1)]
         step: f64,
     },
+    /// Show how far the run stored in a data directory is.
+    Status {
+        /// The run's data directory.
+        #[arg(long, default_value = "cafesim-data")]
+        data: PathBuf,
+    },
+    /// Write the stored results of a run.
+    Export {
+        /// The run's data directory.
+        #[arg(long, default_value = "cafesim-data")]
+        data: PathBuf,
+        /// Output format (csv).
+        #[arg(long, default_value = "csv")]
+        format: String,
+        /// Output file.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Validate and expand a study, and print what running it takes (variants, references, jobs,
     /// cycles) without running it.
     Plan {
@@ -134,6 +152,10 @@ fn main() -> ExitCode {
         }),
         Command::Size { vehicle, json } => cafesim_head::commands::size(&vehicle, json),
         Command::Plan { study, json } => cafesim_head::commands::plan(&study, json),
+        Command::Status { data } => cafesim_head::commands::status(&data),
+        Command::Export { data, format, out } => {
+            cafesim_head::commands::export(&data, &format, &out)
+        }
         Command::Run {
             study,
             data,

@@ -210,3 +210,52 @@ fn run_writes_one_row_per_variant_and_dependents_carry_their_reference_power() {
     }
     assert_eq!(inherited, 288 - 16);
 }
+
+#[test]
+fn a_stored_run_resumes_without_rerunning_and_refuses_another_study() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().to_str().unwrap();
+    let o = cafesim(&["run", "studies/demo.toml", "--data", data]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let first = std::fs::read(dir.path().join("results.csv")).unwrap();
+    let o = cafesim(&["run", "studies/demo.toml", "--data", data]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("ran 0 jobs") && text.contains("288 already stored"),
+        "{text}"
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("results.csv")).unwrap(),
+        first,
+        "same export"
+    );
+    let out = dir.path().join("export.csv");
+    let o = cafesim(&[
+        "export",
+        "--data",
+        data,
+        "--format",
+        "csv",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert_eq!(std::fs::read(&out).unwrap(), first);
+    let o = cafesim(&["status", "--data", data]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("288 of 288 variants stored"));
+    let o = cafesim(&["run", "studies/ldv-conventional.toml", "--data", data]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("belongs to study `demo`"));
+}
+
+#[test]
+fn plan_counts_the_full_light_duty_tree() {
+    let o = cafesim(&["plan", "studies/ldv-conventional.toml", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["variants"], 520_800);
+    assert_eq!(v["references"], 1240);
+    assert_eq!(v["cycles"], 2 * 520_800);
+    let o = cafesim(&["plan", "tests/does-not-exist.toml"]);
+    assert!(!o.status.success());
+}

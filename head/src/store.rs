@@ -1,0 +1,341 @@
+//! The result store: one sled database per run directory, one tree per record kind, binary
+//! big-endian keys (the variant's index), versioned values. Results are committed in batches and
+//! flushed before the commit returns, so nothing reported as stored is lost on a crash (sled 0.34.7
+//! is durable only up to the last flush). A result is stored once per variant: the first commit
+//! wins, an identical duplicate is acknowledged, a different one is quarantined and reported.
+//! A store refuses to open for another study, and a directory that holds no store or a damaged one
+//! is refused with the reason.
+
+use std::path::{Path, PathBuf};
+
+use simcore::job::JobResult;
+
+/// Value format version of the records written here.
+const FORMAT_VERSION: u8 = 1;
+
+/// What can go wrong with a store.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// sled failed (I/O or a damaged database).
+    #[error("store {path}: {source}")]
+    Sled {
+        /// The directory.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: sled::Error,
+    },
+    /// The directory holds a store of another study.
+    #[error("store {path} belongs to study `{found}` ({found_hash:016x}), not `{expected}` ({expected_hash:016x}): use another --data directory")]
+    OtherStudy {
+        /// The directory.
+        path: PathBuf,
+        /// Study found.
+        found: String,
+        /// Its hash.
+        found_hash: u64,
+        /// Study expected.
+        expected: String,
+        /// Its hash.
+        expected_hash: u64,
+    },
+    /// The store is missing or damaged.
+    #[error("store {path}: {reason}")]
+    Corrupt {
+        /// The directory.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// Outcome of committing one result.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Commit {
+    /// First result for the variant: stored.
+    Stored,
+    /// The same result was already stored: nothing written, acknowledge it.
+    Duplicate,
+    /// A different result was already stored: the new one is kept in quarantine and reported.
+    Conflict,
+}
+
+/// A stored result with its provenance.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StoredResult {
+    /// The result.
+    pub result: JobResult,
+    /// Worker that produced it.
+    pub worker: String,
+    /// Attempt number.
+    pub attempt: u32,
+}
+
+/// The store of one run.
+pub struct Store {
+    path: PathBuf,
+    db: sled::Db,
+    results: sled::Tree,
+    quarantine: sled::Tree,
+}
+
+impl Store {
+    fn sled<T>(path: &Path, r: sled::Result<T>) -> Result<T, StoreError> {
+        r.map_err(|source| StoreError::Sled {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
+    /// Opens the store of `dir` for a study, creating it when the directory holds none; refuses
+    /// a store of another study, and a directory that has files but no store (`create` false: the
+    /// store must already exist).
+    pub fn open(
+        dir: &Path,
+        study_name: &str,
+        study_hash: u64,
+        study_text: &str,
+        create: bool,
+    ) -> Result<Self, StoreError> {
+        let path = dir.join("store");
+        if !create && !path.exists() {
+            return Err(StoreError::Corrupt {
+                path,
+                reason: "no store here (run `cafesim run` first, or check --data)".into(),
+            });
+        }
+        let db = Self::sled(&path, sled::open(&path))?;
+        let meta = Self::sled(&path, db.open_tree("meta"))?;
+        match Self::sled(&path, meta.get("study"))? {
+            None => {
+                if !create {
+                    return Err(StoreError::Corrupt {
+                        path,
+                        reason: "the store has no study record".into(),
+                    });
+                }
+                let rec = serde_json::json!({ "format": FORMAT_VERSION, "study": study_name, "hash": study_hash, "text": study_text });
+                Self::sled(&path, meta.insert("study", rec.to_string().as_bytes()))?;
+                Self::sled(&path, db.flush())?;
+            }
+            Some(v) => {
+                let rec: serde_json::Value =
+                    serde_json::from_slice(&v).map_err(|e| StoreError::Corrupt {
+                        path: path.clone(),
+                        reason: format!("study record: {e}"),
+                    })?;
+                let found_hash = rec["hash"].as_u64().unwrap_or(0);
+                if rec["format"].as_u64() != Some(FORMAT_VERSION as u64) {
+                    return Err(StoreError::Corrupt {
+                        path,
+                        reason: format!("unknown store format {}", rec["format"]),
+                    });
+                }
+                if found_hash != study_hash {
+                    return Err(StoreError::OtherStudy {
+                        path,
+                        found: rec["study"].as_str().unwrap_or("?").to_string(),
+                        found_hash,
+                        expected: study_name.to_string(),
+                        expected_hash: study_hash,
+                    });
+                }
+            }
+        }
+        let results = Self::sled(&path, db.open_tree("results"))?;
+        let quarantine = Self::sled(&path, db.open_tree("quarantine"))?;
+        Ok(Self {
+            path,
+            db,
+            results,
+            quarantine,
+        })
+    }
+
+    /// The study file text a store was created for (export and status need no study file). Opens
+    /// the store briefly: call it while no `Store` of the directory is open.
+    pub fn study_text(dir: &Path) -> Result<String, StoreError> {
+        let path = dir.join("store");
+        if !path.exists() {
+            return Err(StoreError::Corrupt {
+                path,
+                reason: "no store here (run `cafesim run` first, or check --data)".into(),
+            });
+        }
+        let db = Self::sled(&path, sled::open(&path))?;
+        let meta = Self::sled(&path, db.open_tree("meta"))?;
+        let v = Self::sled(&path, meta.get("study"))?.ok_or_else(|| StoreError::Corrupt {
+            path: path.clone(),
+            reason: "the store has no study record".into(),
+        })?;
+        let rec: serde_json::Value =
+            serde_json::from_slice(&v).map_err(|e| StoreError::Corrupt {
+                path: path.clone(),
+                reason: format!("study record: {e}"),
+            })?;
+        rec["text"]
+            .as_str()
+            .map(str::to_string)
+            .ok_or(StoreError::Corrupt {
+                path,
+                reason: "the study record has no text".into(),
+            })
+    }
+
+    fn encode(r: &StoredResult) -> Vec<u8> {
+        let mut v = vec![FORMAT_VERSION];
+        v.extend(serde_json::to_vec(r).expect("a result serialises"));
+        v
+    }
+
+    fn decode(&self, bytes: &[u8]) -> Result<StoredResult, StoreError> {
+        match bytes.split_first() {
+            Some((&FORMAT_VERSION, body)) => {
+                serde_json::from_slice(body).map_err(|e| StoreError::Corrupt {
+                    path: self.path.clone(),
+                    reason: format!("a result record: {e}"),
+                })
+            }
+            _ => Err(StoreError::Corrupt {
+                path: self.path.clone(),
+                reason: "a result record of unknown format".into(),
+            }),
+        }
+    }
+
+    /// Commits a batch of results (variant index, result) and flushes before returning: what it
+    /// reports as stored is durable.
+    pub fn commit(&self, batch: &[(u32, StoredResult)]) -> Result<Vec<Commit>, StoreError> {
+        let mut out = Vec::with_capacity(batch.len());
+        for (idx, r) in batch {
+            let key = idx.to_be_bytes();
+            let value = Self::encode(r);
+            let prev = Self::sled(
+                &self.path,
+                self.results
+                    .compare_and_swap(key, None as Option<&[u8]>, Some(value.as_slice())),
+            )?;
+            out.push(match prev {
+                Ok(()) => Commit::Stored,
+                Err(cas) => {
+                    let old = self.decode(cas.current.as_deref().unwrap_or_default())?;
+                    if old.result == r.result {
+                        Commit::Duplicate
+                    } else {
+                        let mut qkey = key.to_vec();
+                        qkey.extend(r.attempt.to_be_bytes());
+                        Self::sled(&self.path, self.quarantine.insert(qkey, value))?;
+                        Commit::Conflict
+                    }
+                }
+            });
+        }
+        Self::sled(&self.path, self.db.flush())?;
+        Ok(out)
+    }
+
+    /// Whether a variant has a stored result.
+    pub fn contains(&self, idx: u32) -> Result<bool, StoreError> {
+        Self::sled(&self.path, self.results.contains_key(idx.to_be_bytes()))
+    }
+
+    /// Every stored result, by variant index.
+    pub fn all(&self) -> Result<Vec<(u32, StoredResult)>, StoreError> {
+        let mut out = Vec::new();
+        for kv in self.results.iter() {
+            let (k, v) = Self::sled(&self.path, kv)?;
+            let idx =
+                u32::from_be_bytes(k.as_ref().try_into().map_err(|_| StoreError::Corrupt {
+                    path: self.path.clone(),
+                    reason: "a result key is not 4 bytes".into(),
+                })?);
+            out.push((idx, self.decode(&v)?));
+        }
+        Ok(out)
+    }
+
+    /// Number of stored results.
+    pub fn len(&self) -> usize {
+        self.results.len()
+    }
+
+    /// True when nothing is stored.
+    pub fn is_empty(&self) -> bool {
+        self.results.is_empty()
+    }
+
+    /// Number of quarantined (conflicting) results.
+    pub fn quarantined(&self) -> usize {
+        self.quarantine.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Commit, Store, StoreError, StoredResult};
+    use simcore::job::JobResult;
+
+    fn result(key: &str, power: f64) -> StoredResult {
+        StoredResult {
+            result: JobResult {
+                key: key.into(),
+                inherited_from: None,
+                inherited_digest: 0,
+                engine_power_kw: power,
+                engine_mass_kg: 100.0,
+                curb_mass_kg: 1400.0,
+                test_mass_kg: 1536.0,
+                binding: None,
+                ftp_gal_per_100mi: Some(3.0),
+                hwfet_gal_per_100mi: Some(2.0),
+                combined_gal_per_100mi: Some(2.55),
+                ftp_mpg: None,
+                hwfet_mpg: None,
+                combined_mpg: None,
+                us06_mpg: None,
+                upshifts: vec![],
+                trace_miss_s: 0.0,
+                simulator: "0.1.0".into(),
+            },
+            worker: "w".into(),
+            attempt: 1,
+        }
+    }
+
+    #[test]
+    fn first_commit_wins_duplicates_are_acknowledged_conflicts_quarantined() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = Store::open(dir.path(), "demo", 7, "name = \"demo\"", true).unwrap();
+        let out = s
+            .commit(&[(3, result("a", 100.0)), (4, result("b", 90.0))])
+            .unwrap();
+        assert_eq!(out, vec![Commit::Stored, Commit::Stored]);
+        let out = s
+            .commit(&[(3, result("a", 100.0)), (4, result("b", 91.0))])
+            .unwrap();
+        assert_eq!(out, vec![Commit::Duplicate, Commit::Conflict]);
+        assert_eq!((s.len(), s.quarantined()), (2, 1));
+        assert_eq!(
+            s.all().unwrap()[1].1.result.engine_power_kw,
+            90.0,
+            "the first result stays"
+        );
+        drop(s);
+        // Reopened for the same study: the results are there.
+        let s = Store::open(dir.path(), "demo", 7, "", false).unwrap();
+        assert!(s.contains(3).unwrap() && !s.contains(5).unwrap());
+        drop(s);
+        assert_eq!(Store::study_text(dir.path()).unwrap(), "name = \"demo\"");
+        // Another study is refused, and so is a directory without a store.
+        assert!(matches!(
+            Store::open(dir.path(), "other", 8, "", true),
+            Err(StoreError::OtherStudy { .. })
+        ));
+        let empty = tempfile::tempdir().unwrap();
+        let e = Store::open(empty.path(), "demo", 7, "", false)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("no store here"), "{e}");
+    }
+}
