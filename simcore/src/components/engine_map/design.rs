@@ -210,6 +210,41 @@ pub const PRESET_NAMES: [&str; 40] = [
 ];
 
 impl EngineDesign {
+    /// A naturally aspirated, port-injected DOHC dual-VVT gasoline engine with the generator's
+    /// default constants (square bore and stroke, CR 10, friction constant 0.40 bar, 650-6500 rpm):
+    /// the common base of the presets, adjusted with struct update syntax.
+    pub(crate) fn na_pfi_gasoline(
+        name: &str,
+        peak_power_kw: f64,
+        displacement_l: f64,
+        cylinders: u32,
+    ) -> Self {
+        EngineDesign {
+            name: name.into(),
+            fuel: FuelKind::Gasoline,
+            peak_power_kw,
+            displacement_l,
+            cylinders,
+            stroke_to_bore: 1.0,
+            compression_ratio: 10.0,
+            compression_ratio_high: None,
+            injection: Injection::Port,
+            valvetrain: Valvetrain::Dohc,
+            vvt: true,
+            vvl: false,
+            intake_closing: IntakeClosing::Otto,
+            cooled_egr: false,
+            turbo: None,
+            deac: None,
+            friction_reduction_bar: 0.0,
+            friction_reduction_low_speed_bar: 0.0,
+            max_bmep_bar: None,
+            fmep_constant_bar: 0.40,
+            idle_speed_rpm: 650.0,
+            max_speed_rpm: 6500.0,
+        }
+    }
+
     /// A calibrated design of the report's Table 64, or `None` for an unknown name (see
     /// [`PRESET_NAMES`]). Where each value comes from is in `docs/engine-map-generator.md`.
     pub fn preset(name: &str) -> Option<EngineDesign> {

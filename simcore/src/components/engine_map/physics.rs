@@ -498,32 +498,14 @@ pub(crate) fn motoring_bmep_estimate(
 ) -> f64 {
     let diesel = fuel == FuelKind::Diesel;
     let d = EngineDesign {
-        name: "generic".into(),
         fuel,
-        peak_power_kw: 100.0,
-        displacement_l: vd_m3 * 1e3,
-        cylinders: cylinders.max(1),
-        stroke_to_bore: 1.0,
         compression_ratio: if diesel { 16.0 } else { 10.0 },
-        compression_ratio_high: None,
         injection: if diesel {
             Injection::Direct
         } else {
             Injection::Port
         },
-        valvetrain: Valvetrain::Dohc,
-        vvt: true,
-        vvl: false,
-        intake_closing: IntakeClosing::Otto,
-        cooled_egr: false,
-        turbo: None,
-        deac: None,
-        friction_reduction_bar: 0.0,
-        friction_reduction_low_speed_bar: 0.0,
-        max_bmep_bar: None,
-        fmep_constant_bar: 0.40,
-        idle_speed_rpm: 650.0,
-        max_speed_rpm: 6500.0,
+        ..EngineDesign::na_pfi_gasoline("generic", 100.0, vd_m3 * 1e3, cylinders.max(1))
     };
     let m = Model::new(&d, d.compression_ratio);
     m.closed_throttle_bmep(&m.speed_terms(n_rpm))

@@ -126,28 +126,9 @@ const VALVETRAIN_LOW_SPEED_BAR: f64 = 0.10;
 /// eng01: 2.0 L NA PFI DOHC dual-VVT, CR 10.2 (Table 64, eng03 text), baseline of the NA family.
 fn eng01() -> EngineDesign {
     EngineDesign {
-        name: "eng01".into(),
-        fuel: FuelKind::Gasoline,
-        peak_power_kw: 108.0,
-        displacement_l: 2.0,
-        cylinders: 4,
-        stroke_to_bore: 1.0,
         compression_ratio: 10.2,
-        compression_ratio_high: None,
-        injection: Injection::Port,
-        valvetrain: Valvetrain::Dohc,
-        vvt: true,
-        vvl: false,
-        intake_closing: IntakeClosing::Otto,
-        cooled_egr: false,
-        turbo: None,
-        deac: None,
-        friction_reduction_bar: 0.0,
-        friction_reduction_low_speed_bar: 0.0,
-        max_bmep_bar: None,
         fmep_constant_bar: 0.416,
-        idle_speed_rpm: 650.0,
-        max_speed_rpm: 6500.0,
+        ..EngineDesign::na_pfi_gasoline("eng01", 108.0, 2.0, 4)
     }
 }
 

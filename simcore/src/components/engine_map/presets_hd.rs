@@ -2,7 +2,7 @@
 //! Ford 7.3 L V8 gasoline family, the GM Duramax 3.0 L and the Cummins 6.7 L diesels. Where
 //! each value comes from is in docs/engine-map-generator.md.
 
-use super::design::{DeacDesign, EngineDesign, Injection, IntakeClosing, TurboDesign, Valvetrain};
+use super::design::{DeacDesign, EngineDesign, Injection, TurboDesign, Valvetrain};
 use super::presets::{deac, eng45, with_diesel_deac};
 use super::FuelKind;
 
@@ -37,28 +37,12 @@ pub(crate) fn heavy_duty(name: &str) -> Option<EngineDesign> {
 /// cam phaser, CR 10.5, 324 kW; 107.2 x 101 mm bore and stroke, 6,000 rpm.
 fn eng4a() -> EngineDesign {
     EngineDesign {
-        name: "eng4a".into(),
-        fuel: FuelKind::Gasoline,
-        peak_power_kw: 324.0,
-        displacement_l: 7.3,
-        cylinders: 8,
         stroke_to_bore: 101.0 / 107.2,
         compression_ratio: 10.5,
-        compression_ratio_high: None,
-        injection: Injection::Port,
         valvetrain: Valvetrain::Ohv,
-        vvt: true,
-        vvl: false,
-        intake_closing: IntakeClosing::Otto,
-        cooled_egr: false,
-        turbo: None,
-        deac: None,
-        friction_reduction_bar: 0.0,
-        friction_reduction_low_speed_bar: 0.0,
-        max_bmep_bar: None,
-        fmep_constant_bar: 0.40,
         idle_speed_rpm: 600.0,
         max_speed_rpm: 6000.0,
+        ..EngineDesign::na_pfi_gasoline("eng4a", 324.0, 7.3, 8)
     }
 }
 
