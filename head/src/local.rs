@@ -33,6 +33,13 @@ pub struct RunSummary {
 /// first, then dependents with the values their (stored) reference was sized to. Results are
 /// committed in batches, each flushed before the next batch starts.
 pub fn run_study(study: &Study, store: &Store, threads: usize, step_s: f64) -> Result<RunSummary> {
+    // Done/total, rate and ETA on the terminal (hidden when stderr is not one).
+    let bar = indicatif::ProgressBar::new(study.variants.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} jobs  {per_sec}  ETA {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_position(store.len() as u64);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()?;
@@ -90,9 +97,11 @@ pub fn run_study(study: &Study, store: &Store, threads: usize, step_s: f64) -> R
             })?;
             let outcomes = store.commit(&results)?;
             summary.ran += results.len();
+            bar.inc(results.len() as u64);
             summary.conflicts += outcomes.iter().filter(|o| **o == Commit::Conflict).count();
         }
     }
+    bar.finish_and_clear();
     Ok(summary)
 }
 
