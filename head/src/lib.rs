@@ -9,13 +9,16 @@
 //!   export.
 //! - [`plot`]: PNG plot of an engine's BSFC map.
 //! - [`catalog_cmd`]: the `catalog` command (the technology catalog as tables or JSON).
-//!
-//! The head proper (study expansion, inheritance graph, scheduler, store, gRPC services) arrives
-//! with issue 4.
+//! - [`launch`]: `cafesim run` (a head and local worker processes), `cafesim head`, and the
+//!   operator client commands.
+//! - [`server`]: the head proper: gRPC services, the event loop that owns the scheduler, leases,
+//!   the store writer.
 
 pub mod catalog_cmd;
 pub mod commands;
+pub mod launch;
 pub mod local;
 pub mod plot;
+pub mod server;
 pub mod store;
 pub mod study;

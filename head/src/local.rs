@@ -90,6 +90,8 @@ pub fn run_study(study: &Study, store: &Store, threads: usize, step_s: f64) -> R
                                 result,
                                 worker: "local".into(),
                                 attempt: 1,
+                                committed_unix_ns: 0,
+                                epoch: 0,
                             },
                         ))
                     })

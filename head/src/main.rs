@@ -36,21 +36,70 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Run a study: size the references, simulate every variant, write the export (in this
-    /// process on a thread pool; the head with its workers comes with issue 4).
+    /// Run a study: a head and local workers on loopback size the references, simulate every
+    /// variant and store each result once; the export is written to DATA/results.csv. A run that
+    /// stopped resumes where it was.
     Run {
         /// Study file (TOML).
         study: PathBuf,
-        /// Where results go (results.csv inside).
+        /// Where results go (the store, and results.csv).
         #[arg(long, default_value = "cafesim-data")]
         data: PathBuf,
-        /// Threads (default: one per core).
+        /// Local worker processes (default: one per core), one slot each.
         #[arg(long)]
         workers: Option<usize>,
-        /// Simulation step (s).
-        #[arg(long, default_value_t = 0.1)]
-        step: f64,
+        /// Run the jobs in this process on a thread pool instead (no head, no workers: the
+        /// baseline the distributed run is measured against); --workers is then the thread count.
+        #[arg(long)]
+        in_process: bool,
+        #[command(flatten)]
+        tuning: TuningArgs,
     },
+    /// Serve a head for workers on other machines: runs the study (or the one stored in DATA, or
+    /// the first one submitted) and exits when it is over.
+    Head {
+        /// Address to listen on (`0.0.0.0:7878`).
+        #[arg(long)]
+        listen: std::net::SocketAddr,
+        /// Data directory (the store).
+        #[arg(long)]
+        data: PathBuf,
+        /// Study file (TOML); without it the stored study resumes, or the head waits for
+        /// `cafesim submit`.
+        #[arg(long)]
+        study: Option<PathBuf>,
+        /// File holding the shared secret (otherwise `CAFESIM_TOKEN`).
+        #[arg(long)]
+        token_file: Option<PathBuf>,
+        /// Log JSON lines.
+        #[arg(long)]
+        log_json: bool,
+        #[command(flatten)]
+        tuning: TuningArgs,
+    },
+    /// Submit a study to a head that has no run yet.
+    Submit {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// The head (`http://HOST:PORT`).
+        #[arg(long, env = "CAFESIM_HEAD")]
+        head: String,
+        /// File holding the shared secret (otherwise `CAFESIM_TOKEN`).
+        #[arg(long)]
+        token_file: Option<PathBuf>,
+    },
+    /// Follow a head's run: one status line a second until it is over.
+    Watch {
+        /// The head (`http://HOST:PORT`).
+        #[arg(long, env = "CAFESIM_HEAD")]
+        head: String,
+        /// File holding the shared secret (otherwise `CAFESIM_TOKEN`).
+        #[arg(long)]
+        token_file: Option<PathBuf>,
+    },
+    /// A worker (what `cafesim run` starts; on other machines use `cafesim-worker`).
+    #[command(hide = true)]
+    Worker(cafesim_worker::cli::WorkerArgs),
     /// Show how far the run stored in a data directory is.
     Status {
         /// The run's data directory.
@@ -91,6 +140,38 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// Head settings (RELIABILITY.md defaults).
+#[derive(Debug, Clone, clap::Args)]
+struct TuningArgs {
+    /// A lease expires when its worker is silent this long (s).
+    #[arg(long, default_value_t = 30.0)]
+    lease_ttl_s: f64,
+    /// Heartbeat interval asked of workers (s).
+    #[arg(long, default_value_t = 5.0)]
+    heartbeat_s: f64,
+    /// A resumed run waits this long for surviving workers to re-attach their leases (s).
+    #[arg(long, default_value_t = 10.0)]
+    reconnect_grace_s: f64,
+    /// Attempts before a job whose leases keep expiring fails.
+    #[arg(long, default_value_t = 4)]
+    max_attempts: u32,
+    /// Simulation step (s).
+    #[arg(long, default_value_t = 0.1)]
+    step: f64,
+}
+
+impl TuningArgs {
+    fn tuning(&self) -> cafesim_head::launch::Tuning {
+        cafesim_head::launch::Tuning {
+            lease_ttl_s: self.lease_ttl_s,
+            heartbeat_s: self.heartbeat_s,
+            reconnect_grace_s: self.reconnect_grace_s,
+            max_attempts: self.max_attempts,
+            step_s: self.step,
+        }
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -160,8 +241,42 @@ fn main() -> ExitCode {
             study,
             data,
             workers,
-            step,
-        } => cafesim_head::commands::run(&study, &data, workers, step),
+            in_process,
+            tuning,
+        } => {
+            if in_process {
+                cafesim_head::commands::run(&study, &data, workers, tuning.step)
+            } else {
+                cafesim_worker::init_logging(false, "warn");
+                cafesim_head::launch::run_local(&study, &data, workers, &tuning.tuning())
+            }
+        }
+        Command::Head {
+            listen,
+            data,
+            study,
+            token_file,
+            log_json,
+            tuning,
+        } => {
+            cafesim_worker::init_logging(log_json, "info");
+            cafesim_head::launch::run_head(
+                listen,
+                &data,
+                study.as_deref(),
+                token_file.as_deref(),
+                &tuning.tuning(),
+            )
+        }
+        Command::Submit {
+            study,
+            head,
+            token_file,
+        } => cafesim_head::launch::submit(&study, &head, token_file.as_deref()),
+        Command::Watch { head, token_file } => {
+            cafesim_head::launch::watch(&head, token_file.as_deref())
+        }
+        Command::Worker(args) => return cafesim_worker::cli::main_with(args),
         Command::Catalog { what } => {
             use cafesim_head::catalog_cmd::{engine, list, Listing};
             match what {

@@ -69,14 +69,22 @@ pub struct StoredResult {
     pub worker: String,
     /// Attempt number.
     pub attempt: u32,
+    /// When the head committed it (Unix time, ns; 0 for records of the in-process run).
+    #[serde(default)]
+    pub committed_unix_ns: u64,
+    /// The head epoch that committed it (0 for the in-process run).
+    #[serde(default)]
+    pub epoch: u64,
 }
 
 /// The store of one run.
 pub struct Store {
     path: PathBuf,
     db: sled::Db,
+    meta: sled::Tree,
     results: sled::Tree,
     quarantine: sled::Tree,
+    failed: sled::Tree,
 }
 
 impl Store {
@@ -144,11 +152,14 @@ impl Store {
         }
         let results = Self::sled(&path, db.open_tree("results"))?;
         let quarantine = Self::sled(&path, db.open_tree("quarantine"))?;
+        let failed = Self::sled(&path, db.open_tree("failed"))?;
         Ok(Self {
             path,
             db,
+            meta,
             results,
             quarantine,
+            failed,
         })
     }
 
@@ -206,6 +217,83 @@ impl Store {
     /// Commits a batch of results (variant index, result) and flushes before returning: what it
     /// reports as stored is durable.
     pub fn commit(&self, batch: &[(u32, StoredResult)]) -> Result<Vec<Commit>, StoreError> {
+        let out = self.apply(batch)?;
+        self.flush()?;
+        Ok(out)
+    }
+
+    /// Flushes every tree: what was applied before is durable once this returns (sled 0.34.7
+    /// guarantees nothing past the last flush).
+    pub fn flush(&self) -> Result<(), StoreError> {
+        Self::sled(&self.path, self.db.flush()).map(|_| ())
+    }
+
+    /// Starts a head on this store: counts the start (the epoch, flushed before it is used) and
+    /// returns it with the store's lease key (made at the first start, 32 random bytes), so lease
+    /// tokens issued before a restart still verify after it.
+    pub fn begin_epoch(&self) -> Result<(u64, Vec<u8>), StoreError> {
+        let epoch = match Self::sled(&self.path, self.meta.get("epoch"))? {
+            None => 1,
+            Some(v) => {
+                let b: [u8; 8] = v.as_ref().try_into().map_err(|_| StoreError::Corrupt {
+                    path: self.path.clone(),
+                    reason: "the epoch record is not 8 bytes".into(),
+                })?;
+                u64::from_be_bytes(b) + 1
+            }
+        };
+        let key = match Self::sled(&self.path, self.meta.get("lease_key"))? {
+            Some(k) if k.len() == 32 => k.to_vec(),
+            Some(_) => {
+                return Err(StoreError::Corrupt {
+                    path: self.path.clone(),
+                    reason: "the lease key is not 32 bytes".into(),
+                })
+            }
+            None => {
+                let mut k = vec![0u8; 32];
+                std::fs::File::open("/dev/urandom")
+                    .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut k))
+                    .map_err(|e| StoreError::Corrupt {
+                        path: self.path.clone(),
+                        reason: format!("no randomness for the lease key: {e}"),
+                    })?;
+                Self::sled(&self.path, self.meta.insert("lease_key", k.as_slice()))?;
+                k
+            }
+        };
+        Self::sled(&self.path, self.meta.insert("epoch", &epoch.to_be_bytes()))?;
+        self.flush()?;
+        Ok((epoch, key))
+    }
+
+    /// Records that a job failed (with the reason); not flushed on its own.
+    pub fn record_failure(&self, idx: u32, reason: &str) -> Result<(), StoreError> {
+        Self::sled(
+            &self.path,
+            self.failed.insert(idx.to_be_bytes(), reason.as_bytes()),
+        )
+        .map(|_| ())
+    }
+
+    /// Failed jobs of the last run (variant index, reason).
+    pub fn failures(&self) -> Result<Vec<(u32, String)>, StoreError> {
+        let mut out = Vec::new();
+        for kv in self.failed.iter() {
+            let (k, v) = Self::sled(&self.path, kv)?;
+            let idx = u32::from_be_bytes(k.as_ref().try_into().unwrap_or([0xff; 4]));
+            out.push((idx, String::from_utf8_lossy(&v).into_owned()));
+        }
+        Ok(out)
+    }
+
+    /// Forgets the recorded failures (a resumed run tries those jobs again).
+    pub fn clear_failures(&self) -> Result<(), StoreError> {
+        Self::sled(&self.path, self.failed.clear())
+    }
+
+    /// Applies a batch of results without flushing (the caller flushes before it acknowledges).
+    pub fn apply(&self, batch: &[(u32, StoredResult)]) -> Result<Vec<Commit>, StoreError> {
         let mut out = Vec::with_capacity(batch.len());
         for (idx, r) in batch {
             let key = idx.to_be_bytes();
@@ -230,7 +318,6 @@ impl Store {
                 }
             });
         }
-        Self::sled(&self.path, self.db.flush())?;
         Ok(out)
     }
 
@@ -299,6 +386,8 @@ mod tests {
             },
             worker: "w".into(),
             attempt: 1,
+            committed_unix_ns: 0,
+            epoch: 0,
         }
     }
 

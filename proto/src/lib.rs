@@ -16,8 +16,26 @@ pub mod pb {
 /// Protocol version checked on every worker hello.
 pub const PROTOCOL_VERSION: u32 = 1;
 
+/// Metadata key of the shared secret on every call (`Bearer <token>`).
+pub const AUTH_METADATA: &str = "authorization";
+
+/// Largest message either side accepts or sends (bytes); results travel one job per message,
+/// a few kilobytes each.
+pub const MAX_MESSAGE_BYTES: usize = 1 << 20;
+
 /// Encoding version of [`pb::Payload`] bodies: 1 = JSON of simcore's `JobSpec` / `JobResult`.
 pub const PAYLOAD_VERSION: u32 = 1;
+
+/// Digest of a payload body (FNV-1a, 64 bit): a result's digest, checked by the head on receipt
+/// and used to tell an identical duplicate from a different result.
+pub fn digest(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
 
 #[cfg(test)]
 mod tests {
@@ -31,8 +49,8 @@ mod tests {
                 protocol_version: super::PROTOCOL_VERSION,
                 build: "simcore 0.1.0".into(),
                 worker_name: "w1".into(),
-                free_slots: 2,
-                token: "secret".into(),
+                slots: 2,
+                held: vec![],
             })),
         };
         let bytes = m.encode_to_vec();

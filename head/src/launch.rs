@@ -1,0 +1,274 @@
+//! Starting heads and workers: `cafesim run` (a head and N local worker processes on loopback,
+//! the embedded default), `cafesim head` (a head for real machines), and the operator client
+//! commands `cafesim submit` and `cafesim watch`.
+
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use cafesim_proto::pb::{
+    operator_service_client::OperatorServiceClient, SubmitRunRequest, WatchStatusRequest,
+};
+
+use crate::server::{self, HeadOptions, RunReport, RunState, Start};
+
+/// Options of `cafesim run` and `cafesim head` that tune the head.
+#[derive(Debug, Clone)]
+pub struct Tuning {
+    /// Lease TTL (s).
+    pub lease_ttl_s: f64,
+    /// Heartbeat interval (s).
+    pub heartbeat_s: f64,
+    /// Reconnect grace of a resumed run (s).
+    pub reconnect_grace_s: f64,
+    /// Attempts before a job fails.
+    pub max_attempts: u32,
+    /// Simulation step (s).
+    pub step_s: f64,
+}
+
+impl Tuning {
+    fn apply(&self, o: &mut HeadOptions) -> Result<()> {
+        let secs = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 && v < 86_400.0 {
+                Ok(Duration::from_secs_f64(v))
+            } else {
+                Err(anyhow::anyhow!("--{name}: {v} is not a duration in (0, 86400) s"))
+            }
+        };
+        o.lease_ttl = secs("lease-ttl-s", self.lease_ttl_s)?;
+        o.heartbeat = secs("heartbeat-s", self.heartbeat_s)?;
+        if o.heartbeat * 2 > o.lease_ttl {
+            anyhow::bail!("--heartbeat-s must be at most half of --lease-ttl-s");
+        }
+        o.reconnect_grace = secs("reconnect-grace-s", self.reconnect_grace_s)?;
+        if !(1..=100).contains(&self.max_attempts) {
+            anyhow::bail!("--max-attempts: must be 1-100");
+        }
+        o.max_attempts = self.max_attempts;
+        if !(self.step_s > 0.0 && self.step_s <= 1.0) {
+            anyhow::bail!("--step: must be in (0, 1] s");
+        }
+        o.step_s = self.step_s;
+        Ok(())
+    }
+}
+
+fn random_token() -> Result<String> {
+    let mut b = [0u8; 24];
+    std::fs::File::open("/dev/urandom")
+        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut b))
+        .context("reading /dev/urandom for the session token")?;
+    Ok(b.iter().map(|x| format!("{x:02x}")).collect())
+}
+
+fn runtime() -> Result<tokio::runtime::Runtime> {
+    Ok(tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()?)
+}
+
+/// The text of a run's end, and whether it succeeded.
+fn describe(r: &RunReport) -> (String, bool) {
+    let c = r.counts;
+    let mut s = format!(
+        "{}: {} of {} variants stored ({} by this run in {:.1} s, {:.0} jobs/s), {} failed, {} blocked, {} quarantined, {} lease expiries; state {}\n",
+        r.study,
+        c.done,
+        c.total,
+        r.stored_now,
+        r.elapsed_s,
+        r.stored_now as f64 / r.elapsed_s.max(1e-9),
+        c.failed,
+        c.blocked,
+        r.quarantined,
+        c.expired,
+        r.state.name(),
+    );
+    for (key, why) in r.failures.iter().take(20) {
+        s.push_str(&format!("  failed {key}: {why}\n"));
+    }
+    if r.failures.len() > 20 {
+        s.push_str(&format!("  ... and {} more failures\n", r.failures.len() - 20));
+    }
+    if let RunState::StoreFailed(e) = &r.state {
+        s.push_str(&format!("  the store failed: {e}\n"));
+    }
+    (s, r.state == RunState::Finished)
+}
+
+/// `cafesim run`: validates the study, starts a head on loopback and `workers` local worker
+/// processes (one slot each), runs to the end and writes `results.csv` into the data directory.
+pub fn run_local(study: &Path, data: &Path, workers: Option<usize>, tuning: &Tuning) -> Result<String> {
+    let text = std::fs::read_to_string(study).with_context(|| format!("reading {}", study.display()))?;
+    let file = study.display().to_string();
+    // Validated before anything starts (S13).
+    let parsed = crate::study::expand(&file, &text)?;
+    let n = workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if n == 0 || n > 256 {
+        anyhow::bail!("--workers: must be 1-256");
+    }
+    let token = random_token()?;
+    let mut opts = HeadOptions::new(data.to_path_buf(), token.clone());
+    tuning.apply(&mut opts)?;
+    opts.progress = true;
+    // A local run has no workers that outlive it: nothing to wait for on resume.
+    opts.reconnect_grace = Duration::from_millis(1);
+    let exe = std::env::current_exe().context("locating the cafesim executable")?;
+    let rt = runtime()?;
+    let report = rt.block_on(async {
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.context("binding 127.0.0.1")?;
+        let url = format!("http://{}", listener.local_addr()?);
+        let mut children = Vec::new();
+        for i in 0..n {
+            let child = tokio::process::Command::new(&exe)
+                .args(["worker", "--head", &url, "--slots", "1", "--give-up-after-s", "20"])
+                .args(["--name", &format!("local-{}-{i}", std::process::id())])
+                .env("CAFESIM_TOKEN", &token)
+                .env("CAFESIM_LOG", std::env::var("CAFESIM_LOG").unwrap_or_else(|_| "warn".into()))
+                .stdin(std::process::Stdio::null())
+                .stdout(std::process::Stdio::null())
+                .kill_on_drop(true)
+                .spawn()
+                .with_context(|| format!("starting local worker {i} ({})", exe.display()))?;
+            children.push(child);
+        }
+        let report = server::serve(opts, listener, Start::Study(file, text.clone())).await;
+        for mut c in children {
+            if tokio::time::timeout(Duration::from_secs(10), c.wait()).await.is_err() {
+                let _ = c.kill().await;
+            }
+        }
+        report
+    })?;
+    let report = report.context("the run did not start")?;
+    let (mut s, ok) = describe(&report);
+    let out = data.join("results.csv");
+    let store = crate::store::Store::open(data, &parsed.name, parsed.hash, &text, false)?;
+    crate::local::write_csv(&parsed, &store.all()?, &out)?;
+    s.push_str(&format!("{n} local workers; results in {}\n", out.display()));
+    if ok {
+        Ok(s)
+    } else {
+        Err(anyhow::anyhow!("{s}the run did not finish"))
+    }
+}
+
+/// `cafesim head`: serves workers and operators on `listen` until the run is over.
+pub fn run_head(
+    listen: SocketAddr,
+    data: &Path,
+    study: Option<&Path>,
+    token_file: Option<&Path>,
+    tuning: &Tuning,
+) -> Result<String> {
+    let token = cafesim_worker::read_token(token_file)?;
+    let mut opts = HeadOptions::new(data.to_path_buf(), token);
+    tuning.apply(&mut opts)?;
+    opts.progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let start = match study {
+        Some(p) => Start::Study(
+            p.display().to_string(),
+            std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+        ),
+        None => Start::Stored,
+    };
+    // A bad study or store is refused before the port is opened.
+    if let Start::Study(f, t) = &start {
+        crate::study::expand(f, t)?;
+    }
+    let rt = runtime()?;
+    let report = rt.block_on(async {
+        let listener = tokio::net::TcpListener::bind(listen)
+            .await
+            .with_context(|| format!("binding {listen}"))?;
+        // The actual address (port 0 picks one), for scripts and tests.
+        eprintln!("cafesim head listening on {}", listener.local_addr()?);
+        server::serve(opts, listener, start).await
+    })?;
+    match report {
+        None => Ok("no run was started\n".into()),
+        Some(r) => {
+            let (s, ok) = describe(&r);
+            if ok {
+                Ok(s)
+            } else {
+                Err(anyhow::anyhow!("{s}the run did not finish"))
+            }
+        }
+    }
+}
+
+async fn operator(
+    head: &str,
+    token_file: Option<&Path>,
+) -> Result<OperatorServiceClient<tonic::service::interceptor::InterceptedService<tonic::transport::Channel, cafesim_worker::channel::Bearer>>> {
+    let token = cafesim_worker::read_token(token_file)?;
+    let ch = cafesim_worker::channel::connect(head).await?;
+    Ok(OperatorServiceClient::with_interceptor(ch, cafesim_worker::channel::Bearer::new(&token)?)
+        .max_decoding_message_size(cafesim_proto::MAX_MESSAGE_BYTES)
+        .max_encoding_message_size(cafesim_proto::MAX_MESSAGE_BYTES))
+}
+
+/// `cafesim submit`: hands a study to a head that has no run yet.
+pub fn submit(study: &Path, head: &str, token_file: Option<&Path>) -> Result<String> {
+    let text = std::fs::read_to_string(study).with_context(|| format!("reading {}", study.display()))?;
+    runtime()?.block_on(async {
+        let mut c = operator(head, token_file).await?;
+        let r = c
+            .submit_run(SubmitRunRequest {
+                study_toml: text,
+                study_file: study.display().to_string(),
+            })
+            .await
+            .map_err(|s| anyhow::anyhow!("{}", s.message()))?
+            .into_inner();
+        Ok(format!(
+            "submitted {}: {} variants, {} references\n",
+            r.run.map(|r| r.value).unwrap_or_default(),
+            r.variants,
+            r.references
+        ))
+    })
+}
+
+/// `cafesim watch`: prints the head's run status every second until the run is over.
+pub fn watch(head: &str, token_file: Option<&Path>) -> Result<String> {
+    runtime()?.block_on(async {
+        let mut c = operator(head, token_file).await?;
+        let mut s = c
+            .watch_status(WatchStatusRequest { run: None })
+            .await
+            .map_err(|s| anyhow::anyhow!("{}", s.message()))?
+            .into_inner();
+        let t0 = Instant::now();
+        let mut last = String::new();
+        while let Some(st) = s.message().await.map_err(|s| anyhow::anyhow!("{}", s.message()))? {
+            last = format!(
+                "{:>6.0} s  {}  {}/{} done, {} running, {} failed, {} blocked, {} quarantined, {} workers, {:.1} jobs/s",
+                t0.elapsed().as_secs_f64(),
+                st.state,
+                st.done,
+                st.total,
+                st.running,
+                st.failed,
+                st.blocked,
+                st.quarantined,
+                st.workers,
+                st.rate_per_s
+            );
+            println!("{last}");
+            for f in &st.failures {
+                println!("  failed {f}");
+            }
+        }
+        Ok(format!("{last}\n"))
+    })
+}
+
+/// Where `cafesim run` keeps its data unless told otherwise.
+pub fn default_data() -> PathBuf {
+    PathBuf::from("cafesim-data")
+}

@@ -1,0 +1,631 @@
+//! The head's event loop: the one task that owns the scheduler state. Sessions, the store writer,
+//! the operator service and a timer send it events; it decides, and sends assignments and
+//! acknowledgements back through each session's bounded channel.
+//!
+//! - Dispatch is credit based: a worker asks for as many jobs as it has room for, and the head
+//!   never sends more (RELIABILITY.md §4.1).
+//! - A result goes to the writer; it is acknowledged only once its group is flushed (§0.2).
+//! - Leases expire when their worker is silent for the lease TTL; the job is dispatched again,
+//!   within `max_attempts` (§0.6, §0.8).
+//! - A head that resumes a run waits a reconnect grace before dispatching, so that workers which
+//!   outlived the old head re-attach their leases instead of having them run twice (§0.7).
+
+use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
+
+use cafesim_proto::pb::{
+    self, head_message, AckOutcome, Assign, Assignment, HeadMessage, Payload,
+};
+use tokio::sync::{mpsc, oneshot};
+use tonic::Status;
+
+use simcore::job::{JobResult, JobSpec};
+
+use super::run::{Run, RunState};
+use super::scheduler::Reattach;
+use super::writer::{CommitItem, FailureItem, Flushed, WriterCmd};
+use super::HeadOptions;
+use crate::store::{Commit, StoredResult};
+use crate::study::Study;
+
+/// A message from a worker, already checked for form by its session task.
+#[derive(Debug)]
+pub enum Inbound {
+    /// More room for jobs.
+    Pull(u32),
+    /// Liveness.
+    Heartbeat,
+    /// A result, decoded, its digest verified.
+    Result {
+        /// Job (variant index).
+        job: u64,
+        /// Attempt.
+        attempt: u32,
+        /// Lease token.
+        token: Vec<u8>,
+        /// The record.
+        result: Box<JobResult>,
+        /// Its digest.
+        digest: u64,
+    },
+    /// The job could not be run.
+    Failed {
+        /// Job.
+        job: u64,
+        /// Attempt.
+        attempt: u32,
+        /// Lease token.
+        token: Vec<u8>,
+        /// Why.
+        reason: String,
+    },
+    /// Leases handed back unstarted.
+    Drained(Vec<pb::HeldLease>),
+}
+
+/// Sends to a session's worker.
+pub type SessionTx = mpsc::Sender<Result<HeadMessage, Status>>;
+
+/// An event for the loop.
+pub enum Event {
+    /// A worker said hello.
+    Connected {
+        /// Session id.
+        session: u64,
+        /// Worker name (the identity leases are bound to).
+        worker: String,
+        /// Compute slots.
+        slots: u32,
+        /// Leases it still holds from before.
+        held: Vec<pb::HeldLease>,
+        /// Its channel.
+        tx: SessionTx,
+    },
+    /// A worker's message, stamped on receipt.
+    Inbound {
+        /// Session id.
+        session: u64,
+        /// The message.
+        msg: Inbound,
+        /// When it arrived.
+        at: Instant,
+    },
+    /// A session ended.
+    Disconnected {
+        /// Session id.
+        session: u64,
+    },
+    /// An operator submits a study (already validated).
+    Submit {
+        /// The study.
+        study: Box<Study>,
+        /// Its text.
+        text: String,
+        /// The answer: variants and references, or why not.
+        reply: oneshot::Sender<Result<(u64, u64), Status>>,
+    },
+    /// An operator asks for the run's status.
+    Status(oneshot::Sender<Option<pb::RunStatus>>),
+    /// An operator cancels the run (or the head got SIGTERM): stop dispatching, drain, exit.
+    Cancel(oneshot::Sender<bool>),
+    /// An operator fetches the stored results.
+    Fetch(oneshot::Sender<Result<Vec<(u32, StoredResult)>, Status>>),
+}
+
+struct SessionInfo {
+    worker: String,
+    slots: u32,
+    credits: u32,
+    tx: SessionTx,
+}
+
+/// How a head's run ended.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    /// Study name.
+    pub study: String,
+    /// Final state.
+    pub state: RunState,
+    /// Counts at the end.
+    pub counts: super::scheduler::Counts,
+    /// Results that differed from a stored one (quarantined).
+    pub quarantined: usize,
+    /// Jobs stored by this head (not found stored at the start).
+    pub stored_now: usize,
+    /// Seconds from the first dispatch to the end.
+    pub elapsed_s: f64,
+    /// Failed jobs (key, reason) and the number blocked by them.
+    pub failures: Vec<(String, String)>,
+}
+
+/// The loop's state.
+pub struct EventLoop {
+    opts: HeadOptions,
+    sessions: BTreeMap<u64, SessionInfo>,
+    run: Option<Run>,
+    flushed: Option<mpsc::UnboundedReceiver<Flushed>>,
+    draining_since: Option<Instant>,
+    last_pause_notice: Option<Instant>,
+}
+
+impl EventLoop {
+    /// A loop with no run yet (one comes with `run` or a submission).
+    pub fn new(opts: HeadOptions) -> Self {
+        Self {
+            opts,
+            sessions: BTreeMap::new(),
+            run: None,
+            flushed: None,
+            draining_since: None,
+            last_pause_notice: None,
+        }
+    }
+
+    /// Starts the run of `study` on the store of the data directory.
+    pub fn start(&mut self, study: Study, text: &str) -> anyhow::Result<()> {
+        let (run, flushed) = Run::start(&self.opts, study, text)?;
+        self.run = Some(run);
+        self.flushed = Some(flushed);
+        Ok(())
+    }
+
+    /// Runs until the run is over and the workers are drained; returns the report (`None` when
+    /// no run was ever started and the event channel closed).
+    pub async fn run(mut self, mut events: mpsc::Receiver<Event>) -> Option<RunReport> {
+        let tick_every = (self.opts.lease_ttl / 10).clamp(Duration::from_millis(50), Duration::from_millis(500));
+        let mut tick = tokio::time::interval(tick_every);
+        tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        loop {
+            let flushed = async {
+                match self.flushed.as_mut() {
+                    Some(rx) => rx.recv().await,
+                    None => std::future::pending().await,
+                }
+            };
+            tokio::select! {
+                ev = events.recv() => match ev {
+                    Some(ev) => self.on_event(ev).await,
+                    None => break,
+                },
+                f = flushed => match f {
+                    Some(f) => self.on_flushed(f),
+                    None => self.flushed = None,
+                },
+                _ = tick.tick() => self.on_tick(),
+            }
+            if self.over() {
+                break;
+            }
+        }
+        let run = self.run.take()?;
+        Some(run.finish())
+    }
+
+    /// True when the run has ended and its workers are gone (or had their chance to leave).
+    fn over(&mut self) -> bool {
+        let Some(run) = &mut self.run else {
+            return false;
+        };
+        if run.state == RunState::Running && run.sched.finished() && run.in_flight == 0 {
+            run.state = if run.sched.counts().failed + run.sched.counts().blocked > 0 {
+                RunState::Failed
+            } else {
+                RunState::Finished
+            };
+            run.bar.finish_and_clear();
+            tracing::info!(state = ?run.state, counts = ?run.sched.counts(), "run over");
+        }
+        if run.state == RunState::Running || run.in_flight > 0 {
+            return false;
+        }
+        let since = *self.draining_since.get_or_insert_with(|| {
+            for s in self.sessions.values() {
+                let _ = s.tx.try_send(Ok(msg(head_message::Body::Drain(pb::Drain {
+                    reason: format!("run {:?}", run.state),
+                }))));
+            }
+            Instant::now()
+        });
+        self.sessions.is_empty() || since.elapsed() > self.opts.drain_wait
+    }
+
+    async fn on_event(&mut self, ev: Event) {
+        match ev {
+            Event::Connected {
+                session,
+                worker,
+                slots,
+                held,
+                tx,
+            } => self.on_connected(session, worker, slots, held, tx),
+            Event::Inbound { session, msg, at } => self.on_inbound(session, msg, at).await,
+            Event::Disconnected { session } => {
+                if let Some(s) = self.sessions.remove(&session) {
+                    tracing::info!(session, worker = %s.worker, "worker session ended");
+                }
+                if let Some(run) = &mut self.run {
+                    run.sched.forget_session(session);
+                }
+            }
+            Event::Submit { study, text, reply } => {
+                let answer = if self.run.is_some() {
+                    Err(Status::failed_precondition(
+                        "this head already has a run; start another head with its own --data",
+                    ))
+                } else {
+                    let (v, r) = (study.variants.len() as u64, study.references() as u64);
+                    match self.start(*study, &text) {
+                        Ok(()) => Ok((v, r)),
+                        Err(e) => Err(Status::failed_precondition(format!("{e:#}"))),
+                    }
+                };
+                let _ = reply.send(answer);
+                self.dispatch_all();
+            }
+            Event::Status(reply) => {
+                let _ = reply.send(self.run.as_ref().map(|r| r.status(self.sessions.len())));
+            }
+            Event::Cancel(reply) => {
+                let had = match &mut self.run {
+                    Some(run) if run.state == RunState::Running => {
+                        run.state = RunState::Cancelled;
+                        run.bar.finish_and_clear();
+                        tracing::warn!("run cancelled: dispatching stops, workers drain");
+                        true
+                    }
+                    _ => false,
+                };
+                let _ = reply.send(had);
+            }
+            Event::Fetch(reply) => match &self.run {
+                Some(run) => {
+                    let (tx, rx) = oneshot::channel();
+                    if run.writer.send(WriterCmd::ReadAll(tx)).await.is_err() {
+                        let _ = reply.send(Err(Status::unavailable("the store is closed")));
+                    } else {
+                        tokio::spawn(async move {
+                            let r = match rx.await {
+                                Ok(Ok(v)) => Ok(v),
+                                Ok(Err(e)) => Err(Status::internal(e.to_string())),
+                                Err(_) => Err(Status::unavailable("the store is closed")),
+                            };
+                            let _ = reply.send(r);
+                        });
+                    }
+                }
+                None => {
+                    let _ = reply.send(Err(Status::failed_precondition("no run")));
+                }
+            },
+        }
+    }
+
+    fn on_connected(
+        &mut self,
+        session: u64,
+        worker: String,
+        slots: u32,
+        held: Vec<pb::HeldLease>,
+        tx: SessionTx,
+    ) {
+        let mut dropped = Vec::new();
+        let epoch = self.run.as_ref().map_or(0, |r| r.signer.epoch());
+        if let Some(run) = &mut self.run {
+            run.sched.seen(session, Instant::now());
+            let mut attached = 0;
+            for h in &held {
+                let ok = u32::try_from(h.job_id).ok().filter(|_| {
+                    run.signer
+                        .verify(&h.lease_token, h.job_id, h.attempt, &worker)
+                        .is_ok()
+                });
+                match ok.map(|j| run.sched.reattach(session, &worker, j, h.attempt)) {
+                    Some(Reattach::Attached) => attached += 1,
+                    _ => dropped.push(h.job_id),
+                }
+            }
+            if !held.is_empty() {
+                tracing::info!(session, %worker, attached, dropped = dropped.len(), "re-attached held leases");
+            }
+        }
+        tracing::info!(session, %worker, slots, "worker connected");
+        let welcome = pb::Welcome {
+            worker_id: worker.clone(),
+            epoch,
+            heartbeat_interval_ms: self.opts.heartbeat.as_millis() as u32,
+            lease_ttl_ms: self.opts.lease_ttl.as_millis() as u32,
+            dropped_job_ids: dropped,
+        };
+        if tx.try_send(Ok(msg(head_message::Body::Welcome(welcome)))).is_ok() {
+            self.sessions.insert(
+                session,
+                SessionInfo {
+                    worker,
+                    slots,
+                    credits: 0,
+                    tx,
+                },
+            );
+        }
+    }
+
+    async fn on_inbound(&mut self, session: u64, m: Inbound, at: Instant) {
+        let Some(info) = self.sessions.get_mut(&session) else {
+            return;
+        };
+        let worker = info.worker.clone();
+        let Some(run) = &mut self.run else {
+            if let Inbound::Pull(n) = m {
+                info.credits = info.credits.saturating_add(n).min(info.slots * 4 + 64);
+            }
+            return;
+        };
+        run.sched.seen(session, at);
+        match m {
+            Inbound::Heartbeat => {}
+            Inbound::Pull(n) => {
+                info.credits = info.credits.saturating_add(n).min(info.slots * 4 + 64);
+                self.dispatch_all();
+            }
+            Inbound::Result {
+                job,
+                attempt,
+                token,
+                result,
+                digest,
+            } => {
+                let Some(idx) = run.check_lease(job, attempt, &token, &worker) else {
+                    reject(info, job, "lease token does not verify for this worker, job and attempt");
+                    return;
+                };
+                let expected = run.study.key(&run.study.variants[idx as usize]).to_string();
+                if result.key != expected {
+                    tracing::warn!(session, %worker, job, key = %result.key, "result names another variant: rejected");
+                    reject(info, job, "the result is for another variant");
+                    return;
+                }
+                let item = CommitItem {
+                    job: idx,
+                    stored: StoredResult {
+                        result: *result,
+                        worker,
+                        attempt,
+                        committed_unix_ns: unix_ns(),
+                        epoch: run.signer.epoch(),
+                    },
+                    session,
+                    digest,
+                };
+                run.in_flight += 1;
+                if run.writer.send(WriterCmd::Commit(item)).await.is_err() {
+                    run.in_flight -= 1;
+                }
+            }
+            Inbound::Failed {
+                job,
+                attempt,
+                token,
+                reason,
+            } => {
+                let Some(idx) = run.check_lease(job, attempt, &token, &worker) else {
+                    reject(info, job, "lease token does not verify for this worker, job and attempt");
+                    return;
+                };
+                let item = FailureItem {
+                    job: idx,
+                    attempt,
+                    reason: format!("{reason} (worker {worker}, attempt {attempt})"),
+                    session,
+                };
+                run.in_flight += 1;
+                if run.writer.send(WriterCmd::Failure(item)).await.is_err() {
+                    run.in_flight -= 1;
+                }
+            }
+            Inbound::Drained(returned) => {
+                let mut n = 0;
+                for h in returned {
+                    if let Some(idx) = run.check_lease(h.job_id, h.attempt, &h.lease_token, &worker)
+                    {
+                        n += run.sched.returned(idx, &worker, h.attempt) as usize;
+                    }
+                }
+                info.credits = 0;
+                tracing::info!(session, %worker, returned = n, "worker drained");
+                self.dispatch_all();
+            }
+        }
+    }
+
+    fn on_flushed(&mut self, f: Flushed) {
+        let Some(run) = &mut self.run else {
+            return;
+        };
+        match f {
+            Flushed::Err(e) => {
+                run.in_flight = 0;
+                run.state = RunState::StoreFailed(e.to_string());
+                run.bar.finish_and_clear();
+                tracing::error!(error = %e, "the store failed: the run stops; restart the head to resume");
+            }
+            Flushed::Ok { commits, failures } => {
+                for (item, outcome) in commits {
+                    run.in_flight -= 1;
+                    let attempt = item.stored.attempt;
+                    run.sched.complete(item.job, &item.stored.result);
+                    let outcome = match outcome {
+                        Commit::Stored => {
+                            run.stored_now += 1;
+                            AckOutcome::Stored
+                        }
+                        Commit::Duplicate => {
+                            tracing::info!(job = item.job, worker = %item.stored.worker, "duplicate result acknowledged");
+                            AckOutcome::Duplicate
+                        }
+                        Commit::Conflict => {
+                            run.quarantined += 1;
+                            tracing::error!(job = item.job, key = %item.stored.result.key, worker = %item.stored.worker,
+                                "a different result for a stored job: quarantined, the first result stays");
+                            AckOutcome::Conflict
+                        }
+                    };
+                    if let Some(s) = self.sessions.get(&item.session) {
+                        let _ = s.tx.try_send(Ok(msg(head_message::Body::Ack(pb::Ack {
+                            job_id: item.job as u64,
+                            attempt,
+                            digest: item.digest,
+                            outcome: outcome as i32,
+                        }))));
+                    }
+                }
+                for f in failures {
+                    if f.session != 0 {
+                        run.in_flight -= 1;
+                    }
+                    let blocked = run.sched.fail(f.job, &f.reason);
+                    let key = run.study.key(&run.study.variants[f.job as usize]).to_string();
+                    tracing::warn!(job = f.job, %key, reason = %f.reason, blocked, "job failed");
+                    if let Some(s) = self.sessions.get(&f.session) {
+                        let _ = s.tx.try_send(Ok(msg(head_message::Body::Ack(pb::Ack {
+                            job_id: f.job as u64,
+                            attempt: f.attempt,
+                            digest: 0,
+                            outcome: AckOutcome::FailureRecorded as i32,
+                        }))));
+                    }
+                }
+                run.bar.set_position(run.sched.counts().done as u64);
+                self.dispatch_all();
+            }
+        }
+    }
+
+    fn on_tick(&mut self) {
+        let Some(run) = &mut self.run else {
+            return;
+        };
+        if run.state != RunState::Running {
+            return;
+        }
+        let now = Instant::now();
+        if run.holding(now) {
+            return;
+        }
+        for e in run.sched.expire(now, self.opts.lease_ttl) {
+            let key = run.study.key(&run.study.variants[e.job as usize]).to_string();
+            tracing::warn!(job = e.job, %key, worker = %e.lease.worker, attempt = e.lease.attempt,
+                gave_up = e.gave_up, "lease expired");
+            if e.gave_up {
+                if let Some(reason) = run.sched.failures().last().map(|f| f.1.clone()) {
+                    let item = FailureItem {
+                        job: e.job,
+                        attempt: e.lease.attempt,
+                        reason,
+                        session: 0,
+                    };
+                    // Recorded for `cafesim status`; the job is already failed here.
+                    let _ = run.writer.try_send(WriterCmd::Failure(item));
+                }
+            }
+        }
+        if self.sessions.is_empty() && !run.sched.finished() {
+            let due = self
+                .last_pause_notice
+                .is_none_or(|t| now.duration_since(t) > Duration::from_secs(30));
+            if due {
+                tracing::warn!("no worker is connected: the run waits for workers");
+                self.last_pause_notice = Some(now);
+            }
+        }
+        self.dispatch_all();
+    }
+
+    /// Sends ready jobs to every session with credits, in session order, in batches.
+    fn dispatch_all(&mut self) {
+        let Some(run) = &mut self.run else {
+            return;
+        };
+        if run.state != RunState::Running || run.holding(Instant::now()) {
+            return;
+        }
+        let now = Instant::now();
+        let mut broken = Vec::new();
+        for (&id, s) in self.sessions.iter_mut() {
+            while s.credits > 0 {
+                let taken = run.sched.take(id, &s.worker, s.credits.min(64) as usize, now);
+                if taken.is_empty() {
+                    break;
+                }
+                s.credits -= taken.len() as u32;
+                let jobs = taken
+                    .into_iter()
+                    .map(|(j, attempt)| run.assignment(j, attempt, &s.worker))
+                    .collect();
+                if s.tx
+                    .try_send(Ok(msg(head_message::Body::Assign(Assign { jobs }))))
+                    .is_err()
+                {
+                    // The worker does not read: its leases expire, the session is dropped.
+                    broken.push(id);
+                    break;
+                }
+            }
+        }
+        for id in broken {
+            tracing::warn!(session = id, "worker session is not reading: dropped");
+            self.sessions.remove(&id);
+        }
+    }
+}
+
+impl Run {
+    /// The job index of a lease whose token verifies, or `None`.
+    fn check_lease(&self, job: u64, attempt: u32, token: &[u8], worker: &str) -> Option<u32> {
+        let idx = u32::try_from(job).ok().filter(|&j| (j as usize) < self.study.variants.len())?;
+        match self.signer.verify(token, job, attempt, worker) {
+            Ok(_) => Some(idx),
+            Err(e) => {
+                tracing::warn!(job, attempt, %worker, error = %e, "security: a lease token did not verify");
+                None
+            }
+        }
+    }
+
+    fn assignment(&self, job: u32, attempt: u32, worker: &str) -> Assignment {
+        let spec = JobSpec {
+            key: self.study.key(&self.study.variants[job as usize]).to_string(),
+            kind: self
+                .sched
+                .kind(job)
+                .expect("a ready dependent has its reference stored"),
+            procedures: self.study.procedures.clone(),
+            step_s: self.step_s,
+        };
+        Assignment {
+            job_id: job as u64,
+            attempt,
+            lease_token: self.signer.issue(job as u64, attempt, worker),
+            job: Some(Payload {
+                version: cafesim_proto::PAYLOAD_VERSION,
+                body: serde_json::to_vec(&spec).expect("a job spec serialises"),
+            }),
+        }
+    }
+}
+
+fn reject(info: &SessionInfo, job: u64, reason: &str) {
+    let _ = info.tx.try_send(Ok(msg(head_message::Body::Reject(pb::Reject {
+        job_id: job,
+        reason: reason.into(),
+    }))));
+}
+
+fn msg(body: head_message::Body) -> HeadMessage {
+    HeadMessage { body: Some(body) }
+}
+
+fn unix_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64)
+}

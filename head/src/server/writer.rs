@@ -1,0 +1,114 @@
+//! The store writer: one thread owns the sled store (its calls block, so never on the async
+//! runtime). It takes commit requests from a bounded channel, applies everything waiting (group
+//! commit, up to [`GROUP`] items), flushes once, and only then reports the outcomes, after which
+//! the event loop acknowledges them to the workers (RELIABILITY.md §2.5.3): nothing acknowledged
+//! is lost on a crash. A failed flush is fatal to the run (sled's I/O errors are sticky).
+
+use tokio::sync::mpsc;
+
+use crate::store::{Commit, Store, StoreError, StoredResult};
+
+/// Most items applied before one flush.
+pub const GROUP: usize = 512;
+
+/// One result to commit, with where its acknowledgement goes.
+#[derive(Debug, Clone)]
+pub struct CommitItem {
+    /// Variant index.
+    pub job: u32,
+    /// The result and its provenance.
+    pub stored: StoredResult,
+    /// Session that sent it.
+    pub session: u64,
+    /// Digest the worker sent (echoed in the acknowledgement).
+    pub digest: u64,
+}
+
+/// A failure to record, with where its acknowledgement goes.
+#[derive(Debug, Clone)]
+pub struct FailureItem {
+    /// Variant index.
+    pub job: u32,
+    /// Attempt that failed.
+    pub attempt: u32,
+    /// Why.
+    pub reason: String,
+    /// Session that sent it.
+    pub session: u64,
+}
+
+/// A request to the writer.
+pub enum WriterCmd {
+    /// Store a result.
+    Commit(CommitItem),
+    /// Record a failure.
+    Failure(FailureItem),
+    /// Read every stored result (the operator's fetch).
+    ReadAll(tokio::sync::oneshot::Sender<Result<Vec<(u32, StoredResult)>, StoreError>>),
+}
+
+/// Outcomes of one flushed group.
+#[derive(Debug)]
+pub enum Flushed {
+    /// Everything applied and flushed.
+    Ok {
+        /// Results and what became of them.
+        commits: Vec<(CommitItem, Commit)>,
+        /// Failures recorded.
+        failures: Vec<FailureItem>,
+    },
+    /// The store failed: nothing of the group is acknowledged, and the run stops.
+    Err(StoreError),
+}
+
+/// Runs the writer until the command channel closes. Returns the store (for a final read).
+pub fn run(
+    store: Store,
+    mut cmds: mpsc::Receiver<WriterCmd>,
+    out: mpsc::UnboundedSender<Flushed>,
+) -> Store {
+    let mut commits: Vec<CommitItem> = Vec::with_capacity(GROUP);
+    let mut failures: Vec<FailureItem> = Vec::new();
+    while let Some(first) = cmds.blocking_recv() {
+        let mut next = Some(first);
+        while let Some(cmd) = next.take() {
+            match cmd {
+                WriterCmd::Commit(c) => commits.push(c),
+                WriterCmd::Failure(f) => failures.push(f),
+                WriterCmd::ReadAll(reply) => {
+                    let _ = reply.send(store.all());
+                }
+            }
+            if commits.len() + failures.len() < GROUP {
+                next = cmds.try_recv().ok();
+            }
+        }
+        if commits.is_empty() && failures.is_empty() {
+            continue;
+        }
+        let batch: Vec<(u32, StoredResult)> =
+            commits.iter().map(|c| (c.job, c.stored.clone())).collect();
+        let applied = store.apply(&batch).and_then(|outcomes| {
+            for f in &failures {
+                store.record_failure(f.job, &f.reason)?;
+            }
+            store.flush()?;
+            Ok(outcomes)
+        });
+        let msg = match applied {
+            Ok(outcomes) => Flushed::Ok {
+                commits: commits.drain(..).zip(outcomes).collect(),
+                failures: std::mem::take(&mut failures),
+            },
+            Err(e) => {
+                tracing::error!(error = %e, "store write failed: no acknowledgement, the run stops");
+                let _ = out.send(Flushed::Err(e));
+                return store;
+            }
+        };
+        if out.send(msg).is_err() {
+            break;
+        }
+    }
+    store
+}

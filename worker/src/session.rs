@@ -1,0 +1,428 @@
+//! The worker's side of the session: connect, hello, pull, run jobs on a rayon pool, stream
+//! results back and keep each one until the head acknowledges it, heartbeat from the network
+//! thread (never behind compute), reconnect with exponential backoff and full jitter, drain on
+//! SIGTERM or when the head asks.
+//!
+//! State that outlives a session (queued and running jobs, unacknowledged results) is presented
+//! again in the next hello, so a reconnect or a head restart re-attaches leases instead of running
+//! jobs twice, and no finished result is dropped before it is acknowledged.
+
+use std::collections::{BTreeMap, VecDeque};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use cafesim_proto::pb::{
+    self, head_message, worker_message, worker_service_client::WorkerServiceClient, AckOutcome,
+    HeadMessage, HeldLease, WorkerMessage,
+};
+use tokio::sync::mpsc;
+use tokio_stream::wrappers::ReceiverStream;
+
+use simcore::job::{JobResult, JobSpec};
+
+use crate::channel::{connect, Bearer};
+use crate::runner::{Attempt, JobRunner};
+
+/// How a worker runs.
+pub struct WorkerOptions {
+    /// Head URL (`http://HOST:PORT`).
+    pub head: String,
+    /// Shared secret.
+    pub token: String,
+    /// Name leases are bound to (unique per worker).
+    pub name: String,
+    /// Compute slots (rayon threads).
+    pub slots: usize,
+    /// Jobs held beyond the slots, so no slot waits for a round trip.
+    pub prefetch: usize,
+    /// The job runner.
+    pub runner: Arc<dyn JobRunner>,
+    /// Give up when no head has been reachable for this long (`None`: never).
+    pub give_up_after: Option<Duration>,
+    /// First reconnect delay; doubles up to `backoff_cap`, with full jitter.
+    pub backoff_base: Duration,
+    /// Longest reconnect delay.
+    pub backoff_cap: Duration,
+    /// Longest wait, once draining, for running jobs and acknowledgements.
+    pub drain_timeout: Duration,
+}
+
+/// Why a worker stopped.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Stopped {
+    /// Drained: every result acknowledged, unstarted leases handed back.
+    Drained,
+    /// The head refused the worker (wrong token, protocol version, bad hello).
+    Refused(String),
+    /// No head reachable for the configured time.
+    GaveUp,
+    /// Drain timed out with results not acknowledged (the head runs those jobs again).
+    DrainTimeout(usize),
+}
+
+struct Job {
+    id: u64,
+    attempt: u32,
+    token: Vec<u8>,
+    spec: JobSpec,
+}
+
+impl Job {
+    fn held(&self) -> HeldLease {
+        HeldLease {
+            job_id: self.id,
+            attempt: self.attempt,
+            lease_token: self.token.clone(),
+        }
+    }
+}
+
+type Done = (u64, u32, Result<JobResult, String>);
+
+struct State {
+    queued: VecDeque<Job>,
+    running: BTreeMap<u64, Job>,
+    /// Finished, not yet acknowledged: the lease and the message to resend.
+    outbox: BTreeMap<u64, (HeldLease, WorkerMessage)>,
+    draining_since: Option<Instant>,
+    done_tx: mpsc::UnboundedSender<Done>,
+    done_rx: mpsc::UnboundedReceiver<Done>,
+    pool: rayon::ThreadPool,
+    heartbeat_seq: u64,
+}
+
+enum SessionEnd {
+    /// The session could not open or broke; `true` when the head had welcomed the worker.
+    Lost(String, bool),
+    Stop(Stopped),
+}
+
+fn wmsg(body: worker_message::Body) -> WorkerMessage {
+    WorkerMessage { body: Some(body) }
+}
+
+/// Runs a worker until it is drained, refused, or gives up.
+pub async fn run(opts: WorkerOptions) -> anyhow::Result<Stopped> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.slots.max(1))
+        .thread_name(|i| format!("sim-{i}"))
+        .build()?;
+    let (done_tx, done_rx) = mpsc::unbounded_channel();
+    let mut st = State {
+        queued: VecDeque::new(),
+        running: BTreeMap::new(),
+        outbox: BTreeMap::new(),
+        draining_since: None,
+        done_tx,
+        done_rx,
+        pool,
+        heartbeat_seq: 0,
+    };
+    let bearer = Bearer::new(&opts.token)?;
+    let mut term = sigterm();
+    let mut delay = opts.backoff_base;
+    let mut unreachable_since: Option<Instant> = None;
+    let mut rng = jitter_seed(&opts.name);
+    loop {
+        let end = session(&opts, &bearer, &mut st, &mut term).await;
+        match end {
+            SessionEnd::Stop(s) => return Ok(s),
+            SessionEnd::Lost(why, welcomed) => {
+                if welcomed {
+                    unreachable_since = None;
+                    delay = opts.backoff_base;
+                }
+                let since = *unreachable_since.get_or_insert_with(Instant::now);
+                if opts.give_up_after.is_some_and(|g| since.elapsed() > g) {
+                    tracing::error!(%why, "no head reachable: giving up");
+                    return Ok(Stopped::GaveUp);
+                }
+                // Full jitter: a random wait in [0, delay].
+                rng ^= rng << 13;
+                rng ^= rng >> 7;
+                rng ^= rng << 17;
+                let wait = delay.mul_f64((rng % 10_000) as f64 / 10_000.0);
+                tracing::warn!(%why, wait_ms = wait.as_millis() as u64, "session lost: reconnecting");
+                // Jobs keep running while we wait; their results go to the outbox.
+                let deadline = tokio::time::Instant::now() + wait;
+                loop {
+                    tokio::select! {
+                        _ = tokio::time::sleep_until(deadline) => break,
+                        Some(d) = st.done_rx.recv() => finish(&mut st, d, None),
+                        _ = term.recv() => start_drain(&mut st, None),
+                    }
+                }
+                if st.draining_since.is_some_and(|t| t.elapsed() > opts.drain_timeout) {
+                    return Ok(Stopped::DrainTimeout(st.outbox.len() + st.running.len()));
+                }
+                delay = (delay * 2).min(opts.backoff_cap);
+            }
+        }
+    }
+}
+
+async fn session(
+    opts: &WorkerOptions,
+    bearer: &Bearer,
+    st: &mut State,
+    term: &mut Signal,
+) -> SessionEnd {
+    let channel = match connect(&opts.head).await {
+        Ok(c) => c,
+        Err(e) => return SessionEnd::Lost(format!("{e:#}"), false),
+    };
+    let mut client = WorkerServiceClient::with_interceptor(channel, bearer.clone())
+        .max_decoding_message_size(cafesim_proto::MAX_MESSAGE_BYTES)
+        .max_encoding_message_size(cafesim_proto::MAX_MESSAGE_BYTES);
+    let (tx, rx) = mpsc::channel::<WorkerMessage>(256);
+    let mut held: Vec<HeldLease> = st.queued.iter().map(Job::held).collect();
+    held.extend(st.running.values().map(Job::held));
+    held.extend(st.outbox.values().map(|(h, _)| h.clone()));
+    let hello = pb::Hello {
+        protocol_version: cafesim_proto::PROTOCOL_VERSION,
+        build: crate::build_info(),
+        worker_name: opts.name.clone(),
+        slots: opts.slots as u32,
+        held,
+    };
+    let _ = tx.send(wmsg(worker_message::Body::Hello(hello))).await;
+    let mut inbound = match client.session(ReceiverStream::new(rx)).await {
+        Ok(r) => r.into_inner(),
+        Err(s) => return end_for_status(s, false),
+    };
+    let welcome = match inbound.message().await {
+        Ok(Some(HeadMessage {
+            body: Some(head_message::Body::Welcome(w)),
+        })) => w,
+        Ok(Some(HeadMessage {
+            body: Some(head_message::Body::Refused(r)),
+        })) => return SessionEnd::Stop(Stopped::Refused(r.reason)),
+        Ok(_) => return SessionEnd::Lost("the head sent no welcome".into(), false),
+        Err(s) => return end_for_status(s, false),
+    };
+    tracing::info!(head = %opts.head, epoch = welcome.epoch, dropped = welcome.dropped_job_ids.len(), "session open");
+    // Leases the head no longer knows: unstarted ones are dropped; results are still sent.
+    st.queued
+        .retain(|j| !welcome.dropped_job_ids.contains(&j.id));
+    for (_, m) in st.outbox.values() {
+        let _ = tx.send(m.clone()).await;
+    }
+    let want = opts.slots + opts.prefetch;
+    if st.draining_since.is_none() {
+        let credits = want.saturating_sub(st.queued.len() + st.running.len());
+        if credits > 0 {
+            let _ = tx
+                .send(wmsg(worker_message::Body::Pull(pb::Pull {
+                    credits: credits as u32,
+                })))
+                .await;
+        }
+    } else {
+        send_drained(st, &tx).await;
+    }
+    start_jobs(st, opts);
+    let hb = Duration::from_millis(welcome.heartbeat_interval_ms.clamp(100, 60_000) as u64);
+    let mut beat = tokio::time::interval(hb);
+    beat.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    loop {
+        if let Some(t) = st.draining_since {
+            if st.queued.is_empty() && st.running.is_empty() && st.outbox.is_empty() {
+                return SessionEnd::Stop(Stopped::Drained);
+            }
+            if t.elapsed() > opts.drain_timeout {
+                return SessionEnd::Stop(Stopped::DrainTimeout(st.outbox.len() + st.running.len()));
+            }
+        }
+        tokio::select! {
+            m = inbound.message() => match m {
+                Ok(Some(HeadMessage { body: Some(b) })) => {
+                    on_head(st, opts, b, &tx).await;
+                }
+                Ok(Some(_)) => {}
+                Ok(None) => return SessionEnd::Lost("the head closed the session".into(), true),
+                Err(s) => return end_for_status(s, true),
+            },
+            Some(d) = st.done_rx.recv() => {
+                finish(st, d, Some(&tx));
+                if st.draining_since.is_none() {
+                    let _ = tx.try_send(wmsg(worker_message::Body::Pull(pb::Pull { credits: 1 })));
+                }
+                start_jobs(st, opts);
+            }
+            _ = beat.tick() => {
+                st.heartbeat_seq += 1;
+                let _ = tx.try_send(wmsg(worker_message::Body::Heartbeat(pb::Heartbeat {
+                    seq: st.heartbeat_seq,
+                    running: st.running.len() as u32,
+                })));
+            }
+            _ = term.recv() => {
+                tracing::info!("SIGTERM: draining");
+                start_drain(st, Some(&tx));
+            }
+            _ = tokio::time::sleep(Duration::from_millis(500)), if st.draining_since.is_some() => {}
+        }
+    }
+}
+
+fn end_for_status(s: tonic::Status, welcomed: bool) -> SessionEnd {
+    use tonic::Code;
+    match s.code() {
+        Code::Unauthenticated | Code::PermissionDenied | Code::FailedPrecondition | Code::InvalidArgument => {
+            tracing::error!(code = ?s.code(), message = s.message(), "refused by the head");
+            SessionEnd::Stop(Stopped::Refused(format!("{:?}: {}", s.code(), s.message())))
+        }
+        _ => SessionEnd::Lost(format!("{:?}: {}", s.code(), s.message()), welcomed),
+    }
+}
+
+async fn on_head(st: &mut State, opts: &WorkerOptions, b: head_message::Body, tx: &mpsc::Sender<WorkerMessage>) {
+    match b {
+        head_message::Body::Assign(a) => {
+            for j in a.jobs {
+                let spec = j
+                    .job
+                    .filter(|p| p.version == cafesim_proto::PAYLOAD_VERSION)
+                    .and_then(|p| serde_json::from_slice::<JobSpec>(&p.body).ok());
+                match spec {
+                    Some(spec) => st.queued.push_back(Job {
+                        id: j.job_id,
+                        attempt: j.attempt,
+                        token: j.lease_token,
+                        spec,
+                    }),
+                    None => {
+                        // A job this worker cannot read: report it, so the run does not wait on it.
+                        let m = wmsg(worker_message::Body::Failed(pb::JobFailed {
+                            job_id: j.job_id,
+                            attempt: j.attempt,
+                            lease_token: j.lease_token.clone(),
+                            reason: "the worker cannot read this job's payload".into(),
+                        }));
+                        let h = HeldLease { job_id: j.job_id, attempt: j.attempt, lease_token: j.lease_token };
+                        st.outbox.insert(j.job_id, (h, m.clone()));
+                        let _ = tx.send(m).await;
+                    }
+                }
+            }
+            if st.draining_since.is_some() {
+                send_drained(st, tx).await;
+            }
+            start_jobs(st, opts);
+        }
+        head_message::Body::Ack(a) => {
+            if a.outcome == AckOutcome::Conflict as i32 {
+                tracing::error!(job = a.job_id, "the head holds a different result for this job");
+            }
+            if st.outbox.get(&a.job_id).is_some_and(|(h, _)| h.attempt == a.attempt) {
+                st.outbox.remove(&a.job_id);
+            }
+        }
+        head_message::Body::Reject(r) => {
+            tracing::warn!(job = r.job_id, reason = %r.reason, "the head rejected a message about this job");
+            st.outbox.remove(&r.job_id);
+            st.queued.retain(|j| j.id != r.job_id);
+        }
+        head_message::Body::Drain(d) => {
+            tracing::info!(reason = %d.reason, "the head asks to drain");
+            start_drain(st, Some(tx));
+        }
+        head_message::Body::Welcome(_) | head_message::Body::Refused(_) => {}
+    }
+}
+
+fn start_drain(st: &mut State, tx: Option<&mpsc::Sender<WorkerMessage>>) {
+    if st.draining_since.is_none() {
+        st.draining_since = Some(Instant::now());
+    }
+    if let Some(tx) = tx {
+        let returned: Vec<HeldLease> = st.queued.drain(..).map(|j| j.held()).collect();
+        let _ = tx.try_send(wmsg(worker_message::Body::Drained(pb::Drained { returned })));
+    }
+}
+
+async fn send_drained(st: &mut State, tx: &mpsc::Sender<WorkerMessage>) {
+    let returned: Vec<HeldLease> = st.queued.drain(..).map(|j| j.held()).collect();
+    let _ = tx.send(wmsg(worker_message::Body::Drained(pb::Drained { returned }))).await;
+}
+
+/// Starts queued jobs while slots are free.
+fn start_jobs(st: &mut State, opts: &WorkerOptions) {
+    while st.running.len() < opts.slots {
+        let Some(job) = st.queued.pop_front() else { break };
+        let spec = job.spec.clone();
+        let a = Attempt { job_id: job.id, attempt: job.attempt };
+        let runner = opts.runner.clone();
+        let done = st.done_tx.clone();
+        st.running.insert(job.id, job);
+        st.pool.spawn(move || {
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| runner.run(&spec, a)))
+                .unwrap_or_else(|_| Err("the simulation panicked".into()));
+            let _ = done.send((a.job_id, a.attempt, r));
+        });
+    }
+}
+
+/// A job finished: its message goes to the outbox (and to the head when connected).
+fn finish(st: &mut State, (id, attempt, r): Done, tx: Option<&mpsc::Sender<WorkerMessage>>) {
+    let Some(job) = st.running.remove(&id) else { return };
+    let m = match r {
+        Ok(result) => {
+            let body = serde_json::to_vec(&result).unwrap_or_default();
+            wmsg(worker_message::Body::Result(pb::JobResult {
+                job_id: id,
+                attempt,
+                lease_token: job.token.clone(),
+                digest: cafesim_proto::digest(&body),
+                record: Some(pb::Payload { version: cafesim_proto::PAYLOAD_VERSION, body }),
+            }))
+        }
+        Err(reason) => {
+            tracing::warn!(job = id, key = %job.spec.key, %reason, "job failed");
+            wmsg(worker_message::Body::Failed(pb::JobFailed {
+                job_id: id,
+                attempt,
+                lease_token: job.token.clone(),
+                reason,
+            }))
+        }
+    };
+    if let Some(tx) = tx {
+        let _ = tx.try_send(m.clone());
+    }
+    st.outbox.insert(id, (job.held(), m));
+}
+
+type Signal = Box<dyn SignalRecv>;
+
+trait SignalRecv: Send {
+    fn recv(&mut self) -> std::pin::Pin<Box<dyn std::future::Future<Output = ()> + Send + '_>>;
+}
+
+struct Term(Option<tokio::signal::unix::Signal>);
+
+impl SignalRecv for Term {
+    fn recv(&mut self) -> std::pin::Pin<Box<dyn std::future::Future<Output = ()> + Send + '_>> {
+        Box::pin(async move {
+            match &mut self.0 {
+                Some(s) => {
+                    s.recv().await;
+                }
+                None => std::future::pending::<()>().await,
+            }
+        })
+    }
+}
+
+fn sigterm() -> Signal {
+    Box::new(Term(
+        tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok(),
+    ))
+}
+
+fn jitter_seed(name: &str) -> u64 {
+    let t = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64);
+    (cafesim_proto::digest(name.as_bytes()) ^ t ^ u64::from(std::process::id())) | 1
+}
