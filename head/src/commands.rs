@@ -342,16 +342,26 @@ pub fn status(data: &Path) -> Result<String> {
         .iter()
         .filter(|(i, _)| study.variants[*i as usize].reference.is_none())
         .count();
-    Ok(format!(
-        "study {} ({:016x}): {} of {} variants stored ({} of {} references), {} quarantined\n",
+    let failures = store.failures()?;
+    let mut s = format!(
+        "study {} ({:016x}): {} of {} variants stored ({} of {} references), {} quarantined, {} failed in the last run\n",
         study.name,
         study.hash,
         stored.len(),
         study.variants.len(),
         refs_done,
         study.references(),
-        store.quarantined()
-    ))
+        store.quarantined(),
+        failures.len()
+    );
+    for (idx, why) in failures.iter().take(20) {
+        let key = study
+            .variants
+            .get(*idx as usize)
+            .map_or_else(|| format!("#{idx}"), |v| study.key(v).to_string());
+        s.push_str(&format!("  failed {key}: {why}\n"));
+    }
+    Ok(s)
 }
 
 /// `cafesim export`: writes the stored results of `data` as CSV.

@@ -34,7 +34,9 @@ impl Tuning {
             if v.is_finite() && v > 0.0 && v < 86_400.0 {
                 Ok(Duration::from_secs_f64(v))
             } else {
-                Err(anyhow::anyhow!("--{name}: {v} is not a duration in (0, 86400) s"))
+                Err(anyhow::anyhow!(
+                    "--{name}: {v} is not a duration in (0, 86400) s"
+                ))
             }
         };
         o.lease_ttl = secs("lease-ttl-s", self.lease_ttl_s)?;
@@ -91,7 +93,10 @@ fn describe(r: &RunReport) -> (String, bool) {
         s.push_str(&format!("  failed {key}: {why}\n"));
     }
     if r.failures.len() > 20 {
-        s.push_str(&format!("  ... and {} more failures\n", r.failures.len() - 20));
+        s.push_str(&format!(
+            "  ... and {} more failures\n",
+            r.failures.len() - 20
+        ));
     }
     if let RunState::StoreFailed(e) = &r.state {
         s.push_str(&format!("  the store failed: {e}\n"));
@@ -101,8 +106,14 @@ fn describe(r: &RunReport) -> (String, bool) {
 
 /// `cafesim run`: validates the study, starts a head on loopback and `workers` local worker
 /// processes (one slot each), runs to the end and writes `results.csv` into the data directory.
-pub fn run_local(study: &Path, data: &Path, workers: Option<usize>, tuning: &Tuning) -> Result<String> {
-    let text = std::fs::read_to_string(study).with_context(|| format!("reading {}", study.display()))?;
+pub fn run_local(
+    study: &Path,
+    data: &Path,
+    workers: Option<usize>,
+    tuning: &Tuning,
+) -> Result<String> {
+    let text =
+        std::fs::read_to_string(study).with_context(|| format!("reading {}", study.display()))?;
     let file = study.display().to_string();
     // Validated before anything starts (S13).
     let parsed = crate::study::expand(&file, &text)?;
@@ -119,15 +130,28 @@ pub fn run_local(study: &Path, data: &Path, workers: Option<usize>, tuning: &Tun
     let exe = std::env::current_exe().context("locating the cafesim executable")?;
     let rt = runtime()?;
     let report = rt.block_on(async {
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.context("binding 127.0.0.1")?;
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
+            .await
+            .context("binding 127.0.0.1")?;
         let url = format!("http://{}", listener.local_addr()?);
         let mut children = Vec::new();
         for i in 0..n {
             let child = tokio::process::Command::new(&exe)
-                .args(["worker", "--head", &url, "--slots", "1", "--give-up-after-s", "20"])
+                .args([
+                    "worker",
+                    "--head",
+                    &url,
+                    "--slots",
+                    "1",
+                    "--give-up-after-s",
+                    "20",
+                ])
                 .args(["--name", &format!("local-{}-{i}", std::process::id())])
                 .env("CAFESIM_TOKEN", &token)
-                .env("CAFESIM_LOG", std::env::var("CAFESIM_LOG").unwrap_or_else(|_| "warn".into()))
+                .env(
+                    "CAFESIM_LOG",
+                    std::env::var("CAFESIM_LOG").unwrap_or_else(|_| "warn".into()),
+                )
                 .stdin(std::process::Stdio::null())
                 .stdout(std::process::Stdio::null())
                 .kill_on_drop(true)
@@ -137,7 +161,10 @@ pub fn run_local(study: &Path, data: &Path, workers: Option<usize>, tuning: &Tun
         }
         let report = server::serve(opts, listener, Start::Study(file, text.clone())).await;
         for mut c in children {
-            if tokio::time::timeout(Duration::from_secs(10), c.wait()).await.is_err() {
+            if tokio::time::timeout(Duration::from_secs(10), c.wait())
+                .await
+                .is_err()
+            {
                 let _ = c.kill().await;
             }
         }
@@ -148,7 +175,10 @@ pub fn run_local(study: &Path, data: &Path, workers: Option<usize>, tuning: &Tun
     let out = data.join("results.csv");
     let store = crate::store::Store::open(data, &parsed.name, parsed.hash, &text, false)?;
     crate::local::write_csv(&parsed, &store.all()?, &out)?;
-    s.push_str(&format!("{n} local workers; results in {}\n", out.display()));
+    s.push_str(&format!(
+        "{n} local workers; results in {}\n",
+        out.display()
+    ));
     if ok {
         Ok(s)
     } else {
@@ -168,6 +198,8 @@ pub fn run_head(
     let mut opts = HeadOptions::new(data.to_path_buf(), token);
     tuning.apply(&mut opts)?;
     opts.progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    // Workers give themselves 60 s to finish running jobs when asked to drain.
+    opts.drain_wait = Duration::from_secs(60);
     let start = match study {
         Some(p) => Start::Study(
             p.display().to_string(),
@@ -192,7 +224,8 @@ pub fn run_head(
         None => Ok("no run was started\n".into()),
         Some(r) => {
             let (s, ok) = describe(&r);
-            if ok {
+            // Stopped by a signal or an operator: not an error, the run resumes on the next start.
+            if ok || r.state == RunState::Cancelled {
                 Ok(s)
             } else {
                 Err(anyhow::anyhow!("{s}the run did not finish"))
@@ -204,17 +237,27 @@ pub fn run_head(
 async fn operator(
     head: &str,
     token_file: Option<&Path>,
-) -> Result<OperatorServiceClient<tonic::service::interceptor::InterceptedService<tonic::transport::Channel, cafesim_worker::channel::Bearer>>> {
+) -> Result<
+    OperatorServiceClient<
+        tonic::service::interceptor::InterceptedService<
+            tonic::transport::Channel,
+            cafesim_worker::channel::Bearer,
+        >,
+    >,
+> {
     let token = cafesim_worker::read_token(token_file)?;
     let ch = cafesim_worker::channel::connect(head).await?;
-    Ok(OperatorServiceClient::with_interceptor(ch, cafesim_worker::channel::Bearer::new(&token)?)
-        .max_decoding_message_size(cafesim_proto::MAX_MESSAGE_BYTES)
-        .max_encoding_message_size(cafesim_proto::MAX_MESSAGE_BYTES))
+    Ok(
+        OperatorServiceClient::with_interceptor(ch, cafesim_worker::channel::Bearer::new(&token)?)
+            .max_decoding_message_size(cafesim_proto::MAX_MESSAGE_BYTES)
+            .max_encoding_message_size(cafesim_proto::MAX_MESSAGE_BYTES),
+    )
 }
 
 /// `cafesim submit`: hands a study to a head that has no run yet.
 pub fn submit(study: &Path, head: &str, token_file: Option<&Path>) -> Result<String> {
-    let text = std::fs::read_to_string(study).with_context(|| format!("reading {}", study.display()))?;
+    let text =
+        std::fs::read_to_string(study).with_context(|| format!("reading {}", study.display()))?;
     runtime()?.block_on(async {
         let mut c = operator(head, token_file).await?;
         let r = c

@@ -2,6 +2,7 @@
 //! The cafesim head and operator command line.
 //!
 //! # Layout
+//! - [`cli`]: the `cafesim` command line.
 //! - [`commands`]: the `simulate` and `size` commands (vehicle file in, summary out).
 //! - [`store`]: the sled result store (first commit wins, flushed before it counts).
 //! - [`study`]: study files, their validation and expansion into variants and references.
@@ -15,6 +16,7 @@
 //!   the store writer.
 
 pub mod catalog_cmd;
+pub mod cli;
 pub mod commands;
 pub mod launch;
 pub mod local;

@@ -136,6 +136,8 @@ pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) ->
             "simulator",
             "worker",
             "attempt",
+            "epoch",
+            "committed_unix_ns",
         ]
         .map(String::from),
     );
@@ -179,6 +181,8 @@ pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) ->
         row.push(r.simulator.clone());
         row.push(stored.worker.clone());
         row.push(stored.attempt.to_string());
+        row.push(stored.epoch.to_string());
+        row.push(stored.committed_unix_ns.to_string());
         w.write_record(&row)?;
     }
     w.flush()?;

@@ -221,7 +221,7 @@ fn a_stored_run_resumes_without_rerunning_and_refuses_another_study() {
     let o = cafesim(&["run", "studies/demo.toml", "--data", data]);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
-        text.contains("ran 0 jobs") && text.contains("288 already stored"),
+        text.contains("288 of 288 variants stored (0 by this run"),
         "{text}"
     );
     assert_eq!(

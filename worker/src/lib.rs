@@ -30,7 +30,11 @@ pub fn init_logging(json: bool, default: &str) {
     let b = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr);
-    let _ = if json { b.json().try_init() } else { b.try_init() };
+    let _ = if json {
+        b.json().try_init()
+    } else {
+        b.try_init()
+    };
 }
 
 /// The shared secret: the first line of `file` if given, else `CAFESIM_TOKEN`.

@@ -152,7 +152,10 @@ pub async fn run(opts: WorkerOptions) -> anyhow::Result<Stopped> {
                         _ = term.recv() => start_drain(&mut st, None),
                     }
                 }
-                if st.draining_since.is_some_and(|t| t.elapsed() > opts.drain_timeout) {
+                if st
+                    .draining_since
+                    .is_some_and(|t| t.elapsed() > opts.drain_timeout)
+                {
                     return Ok(Stopped::DrainTimeout(st.outbox.len() + st.running.len()));
                 }
                 delay = (delay * 2).min(opts.backoff_cap);
@@ -268,7 +271,10 @@ async fn session(
 fn end_for_status(s: tonic::Status, welcomed: bool) -> SessionEnd {
     use tonic::Code;
     match s.code() {
-        Code::Unauthenticated | Code::PermissionDenied | Code::FailedPrecondition | Code::InvalidArgument => {
+        Code::Unauthenticated
+        | Code::PermissionDenied
+        | Code::FailedPrecondition
+        | Code::InvalidArgument => {
             tracing::error!(code = ?s.code(), message = s.message(), "refused by the head");
             SessionEnd::Stop(Stopped::Refused(format!("{:?}: {}", s.code(), s.message())))
         }
@@ -276,7 +282,12 @@ fn end_for_status(s: tonic::Status, welcomed: bool) -> SessionEnd {
     }
 }
 
-async fn on_head(st: &mut State, opts: &WorkerOptions, b: head_message::Body, tx: &mpsc::Sender<WorkerMessage>) {
+async fn on_head(
+    st: &mut State,
+    opts: &WorkerOptions,
+    b: head_message::Body,
+    tx: &mpsc::Sender<WorkerMessage>,
+) {
     match b {
         head_message::Body::Assign(a) => {
             for j in a.jobs {
@@ -299,7 +310,11 @@ async fn on_head(st: &mut State, opts: &WorkerOptions, b: head_message::Body, tx
                             lease_token: j.lease_token.clone(),
                             reason: "the worker cannot read this job's payload".into(),
                         }));
-                        let h = HeldLease { job_id: j.job_id, attempt: j.attempt, lease_token: j.lease_token };
+                        let h = HeldLease {
+                            job_id: j.job_id,
+                            attempt: j.attempt,
+                            lease_token: j.lease_token,
+                        };
                         st.outbox.insert(j.job_id, (h, m.clone()));
                         let _ = tx.send(m).await;
                     }
@@ -312,9 +327,22 @@ async fn on_head(st: &mut State, opts: &WorkerOptions, b: head_message::Body, tx
         }
         head_message::Body::Ack(a) => {
             if a.outcome == AckOutcome::Conflict as i32 {
-                tracing::error!(job = a.job_id, "the head holds a different result for this job");
+                tracing::error!(
+                    job = a.job_id,
+                    "the head holds a different result for this job"
+                );
             }
-            if st.outbox.get(&a.job_id).is_some_and(|(h, _)| h.attempt == a.attempt) {
+            tracing::debug!(
+                job = a.job_id,
+                attempt = a.attempt,
+                outcome = a.outcome,
+                "acknowledged"
+            );
+            if st
+                .outbox
+                .get(&a.job_id)
+                .is_some_and(|(h, _)| h.attempt == a.attempt)
+            {
                 st.outbox.remove(&a.job_id);
             }
         }
@@ -337,21 +365,32 @@ fn start_drain(st: &mut State, tx: Option<&mpsc::Sender<WorkerMessage>>) {
     }
     if let Some(tx) = tx {
         let returned: Vec<HeldLease> = st.queued.drain(..).map(|j| j.held()).collect();
-        let _ = tx.try_send(wmsg(worker_message::Body::Drained(pb::Drained { returned })));
+        let _ = tx.try_send(wmsg(worker_message::Body::Drained(pb::Drained {
+            returned,
+        })));
     }
 }
 
 async fn send_drained(st: &mut State, tx: &mpsc::Sender<WorkerMessage>) {
     let returned: Vec<HeldLease> = st.queued.drain(..).map(|j| j.held()).collect();
-    let _ = tx.send(wmsg(worker_message::Body::Drained(pb::Drained { returned }))).await;
+    let _ = tx
+        .send(wmsg(worker_message::Body::Drained(pb::Drained {
+            returned,
+        })))
+        .await;
 }
 
 /// Starts queued jobs while slots are free.
 fn start_jobs(st: &mut State, opts: &WorkerOptions) {
     while st.running.len() < opts.slots {
-        let Some(job) = st.queued.pop_front() else { break };
+        let Some(job) = st.queued.pop_front() else {
+            break;
+        };
         let spec = job.spec.clone();
-        let a = Attempt { job_id: job.id, attempt: job.attempt };
+        let a = Attempt {
+            job_id: job.id,
+            attempt: job.attempt,
+        };
         let runner = opts.runner.clone();
         let done = st.done_tx.clone();
         st.running.insert(job.id, job);
@@ -365,7 +404,9 @@ fn start_jobs(st: &mut State, opts: &WorkerOptions) {
 
 /// A job finished: its message goes to the outbox (and to the head when connected).
 fn finish(st: &mut State, (id, attempt, r): Done, tx: Option<&mpsc::Sender<WorkerMessage>>) {
-    let Some(job) = st.running.remove(&id) else { return };
+    let Some(job) = st.running.remove(&id) else {
+        return;
+    };
     let m = match r {
         Ok(result) => {
             let body = serde_json::to_vec(&result).unwrap_or_default();
@@ -374,7 +415,10 @@ fn finish(st: &mut State, (id, attempt, r): Done, tx: Option<&mpsc::Sender<Worke
                 attempt,
                 lease_token: job.token.clone(),
                 digest: cafesim_proto::digest(&body),
-                record: Some(pb::Payload { version: cafesim_proto::PAYLOAD_VERSION, body }),
+                record: Some(pb::Payload {
+                    version: cafesim_proto::PAYLOAD_VERSION,
+                    body,
+                }),
             }))
         }
         Err(reason) => {

@@ -65,7 +65,10 @@ mod tests {
             c.check(r).map(|_| ()).map_err(|s| s.code())
         };
         assert_eq!(call(Some("Bearer s3cret")), Ok(()));
-        assert_eq!(call(Some("Bearer s3cre")), Err(tonic::Code::Unauthenticated));
+        assert_eq!(
+            call(Some("Bearer s3cre")),
+            Err(tonic::Code::Unauthenticated)
+        );
         assert_eq!(call(Some("s3cret")), Err(tonic::Code::Unauthenticated));
         assert_eq!(call(None), Err(tonic::Code::Unauthenticated));
     }

@@ -13,9 +13,7 @@
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
-use cafesim_proto::pb::{
-    self, head_message, AckOutcome, Assign, Assignment, HeadMessage, Payload,
-};
+use cafesim_proto::pb::{self, head_message, AckOutcome, Assign, Assignment, HeadMessage, Payload};
 use tokio::sync::{mpsc, oneshot};
 use tonic::Status;
 
@@ -172,7 +170,8 @@ impl EventLoop {
     /// Runs until the run is over and the workers are drained; returns the report (`None` when
     /// no run was ever started and the event channel closed).
     pub async fn run(mut self, mut events: mpsc::Receiver<Event>) -> Option<RunReport> {
-        let tick_every = (self.opts.lease_ttl / 10).clamp(Duration::from_millis(50), Duration::from_millis(500));
+        let tick_every =
+            (self.opts.lease_ttl / 10).clamp(Duration::from_millis(50), Duration::from_millis(500));
         let mut tick = tokio::time::interval(tick_every);
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
         loop {
@@ -336,7 +335,10 @@ impl EventLoop {
             lease_ttl_ms: self.opts.lease_ttl.as_millis() as u32,
             dropped_job_ids: dropped,
         };
-        if tx.try_send(Ok(msg(head_message::Body::Welcome(welcome)))).is_ok() {
+        if tx
+            .try_send(Ok(msg(head_message::Body::Welcome(welcome))))
+            .is_ok()
+        {
             self.sessions.insert(
                 session,
                 SessionInfo {
@@ -375,7 +377,11 @@ impl EventLoop {
                 digest,
             } => {
                 let Some(idx) = run.check_lease(job, attempt, &token, &worker) else {
-                    reject(info, job, "lease token does not verify for this worker, job and attempt");
+                    reject(
+                        info,
+                        job,
+                        "lease token does not verify for this worker, job and attempt",
+                    );
                     return;
                 };
                 let expected = run.study.key(&run.study.variants[idx as usize]).to_string();
@@ -397,7 +403,7 @@ impl EventLoop {
                     digest,
                 };
                 run.in_flight += 1;
-                if run.writer.send(WriterCmd::Commit(item)).await.is_err() {
+                if run.writer.send(WriterCmd::Commit(Box::new(item))).await.is_err() {
                     run.in_flight -= 1;
                 }
             }
@@ -408,7 +414,11 @@ impl EventLoop {
                 reason,
             } => {
                 let Some(idx) = run.check_lease(job, attempt, &token, &worker) else {
-                    reject(info, job, "lease token does not verify for this worker, job and attempt");
+                    reject(
+                        info,
+                        job,
+                        "lease token does not verify for this worker, job and attempt",
+                    );
                     return;
                 };
                 let item = FailureItem {
@@ -483,7 +493,10 @@ impl EventLoop {
                         run.in_flight -= 1;
                     }
                     let blocked = run.sched.fail(f.job, &f.reason);
-                    let key = run.study.key(&run.study.variants[f.job as usize]).to_string();
+                    let key = run
+                        .study
+                        .key(&run.study.variants[f.job as usize])
+                        .to_string();
                     tracing::warn!(job = f.job, %key, reason = %f.reason, blocked, "job failed");
                     if let Some(s) = self.sessions.get(&f.session) {
                         let _ = s.tx.try_send(Ok(msg(head_message::Body::Ack(pb::Ack {
@@ -512,7 +525,10 @@ impl EventLoop {
             return;
         }
         for e in run.sched.expire(now, self.opts.lease_ttl) {
-            let key = run.study.key(&run.study.variants[e.job as usize]).to_string();
+            let key = run
+                .study
+                .key(&run.study.variants[e.job as usize])
+                .to_string();
             tracing::warn!(job = e.job, %key, worker = %e.lease.worker, attempt = e.lease.attempt,
                 gave_up = e.gave_up, "lease expired");
             if e.gave_up {
@@ -552,7 +568,9 @@ impl EventLoop {
         let mut broken = Vec::new();
         for (&id, s) in self.sessions.iter_mut() {
             while s.credits > 0 {
-                let taken = run.sched.take(id, &s.worker, s.credits.min(64) as usize, now);
+                let taken = run
+                    .sched
+                    .take(id, &s.worker, s.credits.min(64) as usize, now);
                 if taken.is_empty() {
                     break;
                 }
@@ -581,7 +599,9 @@ impl EventLoop {
 impl Run {
     /// The job index of a lease whose token verifies, or `None`.
     fn check_lease(&self, job: u64, attempt: u32, token: &[u8], worker: &str) -> Option<u32> {
-        let idx = u32::try_from(job).ok().filter(|&j| (j as usize) < self.study.variants.len())?;
+        let idx = u32::try_from(job)
+            .ok()
+            .filter(|&j| (j as usize) < self.study.variants.len())?;
         match self.signer.verify(token, job, attempt, worker) {
             Ok(_) => Some(idx),
             Err(e) => {
@@ -593,7 +613,10 @@ impl Run {
 
     fn assignment(&self, job: u32, attempt: u32, worker: &str) -> Assignment {
         let spec = JobSpec {
-            key: self.study.key(&self.study.variants[job as usize]).to_string(),
+            key: self
+                .study
+                .key(&self.study.variants[job as usize])
+                .to_string(),
             kind: self
                 .sched
                 .kind(job)
@@ -614,10 +637,12 @@ impl Run {
 }
 
 fn reject(info: &SessionInfo, job: u64, reason: &str) {
-    let _ = info.tx.try_send(Ok(msg(head_message::Body::Reject(pb::Reject {
-        job_id: job,
-        reason: reason.into(),
-    }))));
+    let _ = info
+        .tx
+        .try_send(Ok(msg(head_message::Body::Reject(pb::Reject {
+            job_id: job,
+            reason: reason.into(),
+        }))));
 }
 
 fn msg(body: head_message::Body) -> HeadMessage {

@@ -65,7 +65,11 @@ impl LeaseSigner {
     /// A token for `job`'s attempt `attempt` leased to `worker`.
     pub fn issue(&self, job: u64, attempt: u32, worker: &str) -> Vec<u8> {
         let mut t = self.epoch.to_be_bytes().to_vec();
-        t.extend(self.mac(self.epoch, job, attempt, worker).finalize().into_bytes());
+        t.extend(
+            self.mac(self.epoch, job, attempt, worker)
+                .finalize()
+                .into_bytes(),
+        );
         t
     }
 
@@ -108,7 +112,10 @@ mod tests {
         assert_eq!(s.verify(&t, 11, 1, "w1"), Err(LeaseError::Mac));
         assert_eq!(s.verify(&t, 10, 2, "w1"), Err(LeaseError::Mac));
         // The restarted head (epoch 4, same key) still accepts it; another run does not.
-        assert_eq!(LeaseSigner::new(vec![7; 32], 42, 4).verify(&t, 10, 1, "w1"), Ok(3));
+        assert_eq!(
+            LeaseSigner::new(vec![7; 32], 42, 4).verify(&t, 10, 1, "w1"),
+            Ok(3)
+        );
         assert_eq!(
             LeaseSigner::new(vec![7; 32], 43, 4).verify(&t, 10, 1, "w1"),
             Err(LeaseError::Mac)
@@ -116,7 +123,10 @@ mod tests {
         // A token from a later epoch than the head's is refused, and so is a truncated one.
         assert!(matches!(
             LeaseSigner::new(vec![7; 32], 42, 2).verify(&t, 10, 1, "w1"),
-            Err(LeaseError::FutureEpoch { found: 3, current: 2 })
+            Err(LeaseError::FutureEpoch {
+                found: 3,
+                current: 2
+            })
         ));
         assert_eq!(s.verify(&t[..20], 10, 1, "w1"), Err(LeaseError::Length(20)));
         let mut forged = t.clone();

@@ -6,8 +6,8 @@ use std::time::Duration;
 
 use cafesim_proto::pb::{
     self, operator_service_server::OperatorService, CancelRunRequest, CancelRunResponse,
-    FetchResultsRequest, ListRunsRequest, ListRunsResponse, ResultRow, RunStatus,
-    SubmitRunRequest, SubmitRunResponse, WatchStatusRequest,
+    FetchResultsRequest, ListRunsRequest, ListRunsResponse, ResultRow, RunStatus, SubmitRunRequest,
+    SubmitRunResponse, WatchStatusRequest,
 };
 use tokio::sync::{mpsc, oneshot};
 use tokio_stream::wrappers::ReceiverStream;
@@ -32,7 +32,8 @@ impl OperatorSvc {
             .send(make(tx))
             .await
             .map_err(|_| Status::unavailable("the head is stopping"))?;
-        rx.await.map_err(|_| Status::unavailable("the head is stopping"))
+        rx.await
+            .map_err(|_| Status::unavailable("the head is stopping"))
     }
 }
 

@@ -148,7 +148,11 @@ impl Run {
             failed: c.failed as u64,
             blocked: c.blocked as u64,
             running: c.running as u64,
-            rate_per_s: if el > 0.0 { self.stored_now as f64 / el } else { 0.0 },
+            rate_per_s: if el > 0.0 {
+                self.stored_now as f64 / el
+            } else {
+                0.0
+            },
             state: self.state.name().into(),
             quarantined: self.quarantined as u64,
             workers: workers as u32,
@@ -190,7 +194,9 @@ impl Run {
                 .iter()
                 .map(|(j, r)| {
                     (
-                        self.study.key(&self.study.variants[*j as usize]).to_string(),
+                        self.study
+                            .key(&self.study.variants[*j as usize])
+                            .to_string(),
                         r.clone(),
                     )
                 })

@@ -96,14 +96,21 @@ fn an_expired_lease_is_dispatched_again_and_bounded_attempts_end_in_failure() {
     // Silent past it: the job is ready again, first in line, attempt 2.
     let e = s.expire(t0 + Duration::from_secs(51), ttl);
     assert_eq!((e.len(), e[0].job, e[0].gave_up), (1, 0, false));
-    assert_eq!(s.take(2, "w2", 1, t0 + Duration::from_secs(52)), vec![(0, 2)]);
+    assert_eq!(
+        s.take(2, "w2", 1, t0 + Duration::from_secs(52)),
+        vec![(0, 2)]
+    );
     // The second expiry is the last attempt allowed: failed, dependents blocked, run finishes
     // once the other reference's family is done.
     let e = s.expire(t0 + Duration::from_secs(200), ttl);
     assert!(e[0].gave_up);
     assert_eq!(s.state(0), Some(JobState::Failed));
     assert_eq!(s.counts().blocked, 3);
-    assert!(s.failures()[0].1.contains("2 attempts"), "{:?}", s.failures());
+    assert!(
+        s.failures()[0].1.contains("2 attempts"),
+        "{:?}",
+        s.failures()
+    );
     assert!(!s.finished());
     let t = t0 + Duration::from_secs(201);
     let r = s.take(3, "w3", 10, t);

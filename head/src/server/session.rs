@@ -58,7 +58,11 @@ impl WorkerService for WorkerSvc {
             .map_err(|_| Status::deadline_exceeded("no hello within 10 s"))??;
         let hello = match first.and_then(|m| m.body) {
             Some(worker_message::Body::Hello(h)) => h,
-            _ => return Err(Status::invalid_argument("the first message must be a hello")),
+            _ => {
+                return Err(Status::invalid_argument(
+                    "the first message must be a hello",
+                ))
+            }
         };
         check_hello(&hello)?;
         let session = self.next.fetch_add(1, Ordering::Relaxed);
@@ -82,6 +86,11 @@ impl WorkerService for WorkerSvc {
                     Ok(None) => break,
                     Err(status) => {
                         tracing::info!(session, code = ?status.code(), message = status.message(), "worker stream ended");
+                        // Say why (an oversized or undecodable message), if the worker still listens.
+                        let _ = tx.try_send(Err(Status::new(
+                            status.code(),
+                            status.message().to_string(),
+                        )));
                         break;
                     }
                 };
@@ -119,8 +128,7 @@ fn check_hello(h: &pb::Hello) -> Result<(), Status> {
     }
     let name_ok = !h.worker_name.is_empty()
         && h.worker_name.len() <= 128
-        && h
-            .worker_name
+        && h.worker_name
             .chars()
             .all(|c| c.is_ascii_alphanumeric() || "-_.:@".contains(c));
     if !name_ok {
@@ -173,7 +181,8 @@ fn check(m: WorkerMessage) -> Result<Inbound, String> {
             }
             let result: JobResult = serde_json::from_slice(&record.body)
                 .map_err(|e| format!("result of job {}: record: {e}", r.job_id))?;
-            check_finite(&result).map_err(|f| format!("result of job {}: {f} is not finite", r.job_id))?;
+            check_finite(&result)
+                .map_err(|f| format!("result of job {}: {f} is not finite", r.job_id))?;
             Ok(Inbound::Result {
                 job: r.job_id,
                 attempt: r.attempt,

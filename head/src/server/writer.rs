@@ -40,7 +40,7 @@ pub struct FailureItem {
 /// A request to the writer.
 pub enum WriterCmd {
     /// Store a result.
-    Commit(CommitItem),
+    Commit(Box<CommitItem>),
     /// Record a failure.
     Failure(FailureItem),
     /// Read every stored result (the operator's fetch).
@@ -73,7 +73,7 @@ pub fn run(
         let mut next = Some(first);
         while let Some(cmd) = next.take() {
             match cmd {
-                WriterCmd::Commit(c) => commits.push(c),
+                WriterCmd::Commit(c) => commits.push(*c),
                 WriterCmd::Failure(f) => failures.push(f),
                 WriterCmd::ReadAll(reply) => {
                     let _ = reply.send(store.all());

@@ -1,0 +1,301 @@
+//! The `cafesim` command line: parses arguments and calls the library. The `cafesim` binary is
+//! [`main`]; the end-to-end harness runs the same function from its own binary.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// cafesim: vehicle technology simulations for fuel-economy rulemaking.
+#[derive(Debug, Parser)]
+#[command(name = "cafesim", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Simulate one vehicle on a procedure or on a drive trace of your own.
+    Simulate {
+        /// Vehicle file (TOML).
+        vehicle: PathBuf,
+        /// Procedure: epa2cycle, udds, hwfet or us06.
+        #[arg(long, default_value = "epa2cycle")]
+        procedure: String,
+        /// Simulation step (s).
+        #[arg(long, default_value_t = 0.1)]
+        step: f64,
+        /// Drive this trace (CSV: time_s, speed_mps|speed_mph|speed_kmh, optional grade) instead of
+        /// the procedure's cycles.
+        #[arg(long)]
+        trace: Option<PathBuf>,
+        /// Write the time series of every simulated cycle to this CSV file.
+        #[arg(long)]
+        record: Option<PathBuf>,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a study: a head and local workers on loopback size the references, simulate every
+    /// variant and store each result once; the export is written to DATA/results.csv. A run that
+    /// stopped resumes where it was.
+    Run {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// Where results go (the store, and results.csv).
+        #[arg(long, default_value = "cafesim-data")]
+        data: PathBuf,
+        /// Local worker processes (default: one per core), one slot each.
+        #[arg(long)]
+        workers: Option<usize>,
+        /// Run the jobs in this process on a thread pool instead (no head, no workers: the
+        /// baseline the distributed run is measured against); --workers is then the thread count.
+        #[arg(long)]
+        in_process: bool,
+        #[command(flatten)]
+        tuning: TuningArgs,
+    },
+    /// Serve a head for workers on other machines: runs the study (or the one stored in DATA, or
+    /// the first one submitted) and exits when it is over.
+    Head {
+        /// Address to listen on (`0.0.0.0:7878`).
+        #[arg(long)]
+        listen: std::net::SocketAddr,
+        /// Data directory (the store).
+        #[arg(long)]
+        data: PathBuf,
+        /// Study file (TOML); without it the stored study resumes, or the head waits for
+        /// `cafesim submit`.
+        #[arg(long)]
+        study: Option<PathBuf>,
+        /// File holding the shared secret (otherwise `CAFESIM_TOKEN`).
+        #[arg(long)]
+        token_file: Option<PathBuf>,
+        /// Log JSON lines.
+        #[arg(long)]
+        log_json: bool,
+        #[command(flatten)]
+        tuning: TuningArgs,
+    },
+    /// Submit a study to a head that has no run yet.
+    Submit {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// The head (`http://HOST:PORT`).
+        #[arg(long, env = "CAFESIM_HEAD")]
+        head: String,
+        /// File holding the shared secret (otherwise `CAFESIM_TOKEN`).
+        #[arg(long)]
+        token_file: Option<PathBuf>,
+    },
+    /// Follow a head's run: one status line a second until it is over.
+    Watch {
+        /// The head (`http://HOST:PORT`).
+        #[arg(long, env = "CAFESIM_HEAD")]
+        head: String,
+        /// File holding the shared secret (otherwise `CAFESIM_TOKEN`).
+        #[arg(long)]
+        token_file: Option<PathBuf>,
+    },
+    /// A worker (what `cafesim run` starts; on other machines use `cafesim-worker`).
+    #[command(hide = true)]
+    Worker(cafesim_worker::cli::WorkerArgs),
+    /// Show how far the run stored in a data directory is.
+    Status {
+        /// The run's data directory.
+        #[arg(long, default_value = "cafesim-data")]
+        data: PathBuf,
+    },
+    /// Write the stored results of a run.
+    Export {
+        /// The run's data directory.
+        #[arg(long, default_value = "cafesim-data")]
+        data: PathBuf,
+        /// Output format (csv).
+        #[arg(long, default_value = "csv")]
+        format: String,
+        /// Output file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Validate and expand a study, and print what running it takes (variants, references, jobs,
+    /// cycles) without running it.
+    Plan {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print the technology catalog, or write an engine's generated map.
+    Catalog {
+        #[command(subcommand)]
+        what: CatalogCommand,
+    },
+    /// Size the engine of a vehicle to its class's performance targets (Table 73, 6 % grade).
+    Size {
+        /// Vehicle file (TOML).
+        vehicle: PathBuf,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Head settings (RELIABILITY.md defaults).
+#[derive(Debug, Clone, clap::Args)]
+struct TuningArgs {
+    /// A lease expires when its worker is silent this long (s).
+    #[arg(long, default_value_t = 30.0)]
+    lease_ttl_s: f64,
+    /// Heartbeat interval asked of workers (s).
+    #[arg(long, default_value_t = 5.0)]
+    heartbeat_s: f64,
+    /// A resumed run waits this long for surviving workers to re-attach their leases (s).
+    #[arg(long, default_value_t = 10.0)]
+    reconnect_grace_s: f64,
+    /// Attempts before a job whose leases keep expiring fails.
+    #[arg(long, default_value_t = 4)]
+    max_attempts: u32,
+    /// Simulation step (s).
+    #[arg(long, default_value_t = 0.1)]
+    step: f64,
+}
+
+impl TuningArgs {
+    fn tuning(&self) -> crate::launch::Tuning {
+        crate::launch::Tuning {
+            lease_ttl_s: self.lease_ttl_s,
+            heartbeat_s: self.heartbeat_s,
+            reconnect_grace_s: self.reconnect_grace_s,
+            max_attempts: self.max_attempts,
+            step_s: self.step,
+        }
+    }
+}
+
+#[derive(Debug, Subcommand)]
+enum CatalogCommand {
+    /// Engines of Table 64 with their generated maps' figures.
+    Engines {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Transmissions of Table 56 with the ratios of Table 59.
+    Transmissions {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Vehicle classes and performance categories.
+    Classes {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Mass, drag and rolling-resistance reduction levels.
+    Levels {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// One engine: write its generated map.
+    Engine {
+        /// Engine name (`eng01`).
+        name: String,
+        /// Write the map here (CSV: speed_rpm, torque_nm, fuel_gps, wot_torque_nm, ctt_torque_nm).
+        #[arg(long)]
+        map: Option<PathBuf>,
+        /// Draw its BSFC map with the full-load curve here (PNG).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+}
+
+/// Runs the command line of the process.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate {
+            vehicle,
+            procedure,
+            step,
+            trace,
+            record,
+            json,
+        } => crate::commands::simulate(&crate::commands::SimulateArgs {
+            vehicle,
+            procedure,
+            step,
+            trace,
+            record,
+            json,
+        }),
+        Command::Size { vehicle, json } => crate::commands::size(&vehicle, json),
+        Command::Plan { study, json } => crate::commands::plan(&study, json),
+        Command::Status { data } => crate::commands::status(&data),
+        Command::Export { data, format, out } => crate::commands::export(&data, &format, &out),
+        Command::Run {
+            study,
+            data,
+            workers,
+            in_process,
+            tuning,
+        } => {
+            if in_process {
+                crate::commands::run(&study, &data, workers, tuning.step)
+            } else {
+                cafesim_worker::init_logging(false, "warn");
+                crate::launch::run_local(&study, &data, workers, &tuning.tuning())
+            }
+        }
+        Command::Head {
+            listen,
+            data,
+            study,
+            token_file,
+            log_json,
+            tuning,
+        } => {
+            cafesim_worker::init_logging(log_json, "info");
+            crate::launch::run_head(
+                listen,
+                &data,
+                study.as_deref(),
+                token_file.as_deref(),
+                &tuning.tuning(),
+            )
+        }
+        Command::Submit {
+            study,
+            head,
+            token_file,
+        } => crate::launch::submit(&study, &head, token_file.as_deref()),
+        Command::Watch { head, token_file } => crate::launch::watch(&head, token_file.as_deref()),
+        Command::Worker(args) => return cafesim_worker::cli::main_with(args),
+        Command::Catalog { what } => {
+            use crate::catalog_cmd::{engine, list, Listing};
+            match what {
+                CatalogCommand::Engines { json } => list(Listing::Engines, json),
+                CatalogCommand::Transmissions { json } => list(Listing::Transmissions, json),
+                CatalogCommand::Classes { json } => list(Listing::Classes, json),
+                CatalogCommand::Levels { json } => list(Listing::Levels, json),
+                CatalogCommand::Engine { name, map, plot } => {
+                    engine(&name, map.as_deref(), plot.as_deref())
+                }
+            }
+        }
+    };
+    match result {
+        Ok(text) => {
+            print!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

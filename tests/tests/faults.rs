@@ -1,0 +1,339 @@
+//! Fault scenarios of RELIABILITY.md on the localhost harness: a worker killed (S1), a worker
+//! frozen past its lease (S3), the head killed and restarted (S4), malformed and oversized
+//! messages (S10), a wrong token (S11), a bad study (S13), a failing reference, a worker drained
+//! by SIGTERM. The fake runner makes the timing exact; its attempts log is the ground truth of
+//! what ran.
+
+use std::collections::HashSet;
+use std::path::Path;
+use std::time::Duration;
+
+use cafesim_tests::{acknowledged, serial, wait_for, Attempts, Harness};
+
+const EXE: &str = env!("CARGO_BIN_EXE_cafesim-under-test");
+const DEMO: &str = include_str!("../../studies/demo.toml");
+/// Short leases so expiries happen within a test: 0.25 s heartbeats, 1.5 s TTL.
+const FAST: [&str; 6] = [
+    "--lease-ttl-s",
+    "1.5",
+    "--heartbeat-s",
+    "0.25",
+    "--reconnect-grace-s",
+    "1.5",
+];
+
+fn fake<'a>(log: &'a str, delay_ms: &'a str) -> Vec<&'a str> {
+    vec![
+        "--runner",
+        "fake",
+        "--fake-delay-ms",
+        delay_ms,
+        "--attempts-log",
+        log,
+    ]
+}
+
+fn ends(log: &Path) -> usize {
+    Attempts::read(log).events("end").count()
+}
+
+/// Every variant exactly once in the export.
+fn assert_exactly_once(
+    h: &Harness,
+    data: &Path,
+    n: usize,
+) -> std::collections::HashMap<String, std::collections::HashMap<String, String>> {
+    let export = h.export(data);
+    let rows = export.by_key();
+    assert_eq!((export.rows.len(), rows.len()), (n, n));
+    rows
+}
+
+#[test]
+fn s1_a_worker_killed_mid_run_its_jobs_run_elsewhere_and_every_result_is_stored_once() {
+    let _g = serial();
+    let mut h = Harness::new(EXE);
+    let study = h.write("demo.toml", DEMO);
+    let data = h.path("data");
+    let log = h.path("attempts.log");
+    let log_s = log.display().to_string();
+    let (mut head, url) = h.head(&data, Some(&study), 0, &FAST);
+    let mut w1 = h.worker(&url, "w1", &fake(&log_s, "25"), None);
+    let _w2 = h.worker(&url, "w2", &fake(&log_s, "25"), None);
+    assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 60));
+    w1.kill9();
+    let st = head.expect_exit(Duration::from_secs(120));
+    assert!(st.success(), "head: {st}\n{}", head.log());
+    assert_exactly_once(&h, &data, 288);
+    let a = Attempts::read(&log);
+    // w1 held leases when it died (a running job and a prefetched one): they expired and ran on w2.
+    let w1_unfinished: Vec<_> = a
+        .events("start")
+        .filter(|s| {
+            s.worker == "w1"
+                && !a
+                    .events("end")
+                    .any(|e| e.worker == "w1" && e.job == s.job && e.attempt == s.attempt)
+        })
+        .collect();
+    assert!(
+        !w1_unfinished.is_empty(),
+        "w1 was killed while running a job"
+    );
+    for s in &w1_unfinished {
+        assert!(
+            a.events("end").any(|e| e.job == s.job && e.worker == "w2"),
+            "{} was not re-run",
+            s.key
+        );
+    }
+    assert!(head.log().contains("lease expired"), "the expiry is logged");
+}
+
+#[test]
+fn s3_a_worker_frozen_past_its_lease_and_resumed_leaves_one_result_per_job() {
+    let _g = serial();
+    let mut h = Harness::new(EXE);
+    let study = h.write("demo.toml", DEMO);
+    let data = h.path("data");
+    let log = h.path("attempts.log");
+    let log_s = log.display().to_string();
+    let (mut head, url) = h.head(&data, Some(&study), 0, &FAST);
+    let mut w1 = h.worker(&url, "w1", &fake(&log_s, "40"), None);
+    let _w2 = h.worker(&url, "w2", &fake(&log_s, "40"), None);
+    assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 40));
+    w1.signal("-STOP");
+    // Well past the 1.5 s TTL: w1's leases expire and w2 runs those jobs.
+    std::thread::sleep(Duration::from_secs(4));
+    w1.signal("-CONT");
+    let st = head.expect_exit(Duration::from_secs(120));
+    assert!(st.success(), "head: {st}\n{}", head.log());
+    let s = w1.expect_exit(Duration::from_secs(30));
+    assert!(
+        s.success(),
+        "the resumed worker carries on and drains: {s}\n{}",
+        w1.log()
+    );
+    assert_exactly_once(&h, &data, 288);
+    let hl = head.log();
+    assert!(hl.contains("lease expired"), "{hl}");
+    // The job w1 was running when frozen ran twice; its second result was acknowledged as a
+    // duplicate (first commit wins), never stored twice.
+    let starts = Attempts::read(&log).starts_by_key();
+    assert!(
+        starts.values().any(|&n| n >= 2),
+        "a job ran on both workers"
+    );
+    assert!(hl.contains("duplicate result acknowledged"), "{hl}");
+}
+
+#[test]
+fn s4_the_head_killed_and_restarted_resumes_loses_nothing_acknowledged_and_reruns_nothing_stored() {
+    let _g = serial();
+    let mut h = Harness::new(EXE);
+    let study = h.write("demo.toml", DEMO);
+    let data = h.path("data");
+    let log = h.path("attempts.log");
+    let log_s = log.display().to_string();
+    let port = Harness::free_port();
+    let (mut head, url) = h.head(&data, Some(&study), port, &FAST);
+    let mut w1 = h.worker(&url, "w1", &fake(&log_s, "20"), None);
+    let mut w2 = h.worker(&url, "w2", &fake(&log_s, "20"), None);
+    assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 100));
+    head.kill9();
+    // What the workers saw acknowledged before the crash must all be in the store.
+    let acked: HashSet<u64> = acknowledged(&w1.log())
+        .into_iter()
+        .chain(acknowledged(&w2.log()))
+        .collect();
+    assert!(
+        acked.len() >= 50,
+        "acknowledged before the crash: {}",
+        acked.len()
+    );
+    let before = h.export(&data).by_key();
+    let stored_idx: HashSet<String> = before.keys().cloned().collect();
+    let attempts_at_crash = Attempts::read(&log).lines.len();
+    let keys_by_job: std::collections::HashMap<u64, String> = Attempts::read(&log)
+        .lines
+        .iter()
+        .map(|l| (l.job, l.key.clone()))
+        .collect();
+    for j in &acked {
+        assert!(
+            stored_idx.contains(&keys_by_job[j]),
+            "acknowledged job {j} was lost"
+        );
+    }
+    // Restart on the same port: the workers reconnect, re-attach, and the run resumes.
+    let (mut head2, _) = h.head(&data, None, port, &FAST);
+    let st = head2.expect_exit(Duration::from_secs(120));
+    assert!(st.success(), "restarted head: {st}\n{}", head2.log());
+    for w in [&mut w1, &mut w2] {
+        let s = w.expect_exit(Duration::from_secs(30));
+        assert!(s.success(), "{}: {s}\n{}", w.name, w.log());
+    }
+    let rows = assert_exactly_once(&h, &data, 288);
+    // Nothing stored before the crash ran again after it.
+    let after = &Attempts::read(&log).lines[attempts_at_crash..];
+    for l in after.iter().filter(|l| l.event == "start") {
+        assert!(
+            !stored_idx.contains(&l.key),
+            "{} was stored before the crash and ran again",
+            l.key
+        );
+    }
+    // Results from before the crash keep their epoch; the rest come from the second head.
+    let epochs: HashSet<&str> = rows.values().map(|r| r["epoch"].as_str()).collect();
+    assert_eq!(epochs, HashSet::from(["1", "2"]));
+    for (k, r) in &before {
+        assert_eq!(
+            rows[k]["committed_unix_ns"], r["committed_unix_ns"],
+            "{k} changed"
+        );
+    }
+}
+
+#[test]
+fn s11_a_worker_with_a_wrong_token_is_refused_and_gets_no_work() {
+    let _g = serial();
+    let mut h = Harness::new(EXE);
+    let study = h.write("demo.toml", DEMO);
+    let data = h.path("data");
+    let log = h.path("attempts.log");
+    let log_s = log.display().to_string();
+    let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
+    let mut bad = h.worker(&url, "intruder", &fake(&log_s, "1"), Some("not-the-token"));
+    let s = bad.expect_exit(Duration::from_secs(30));
+    assert!(!s.success());
+    assert!(bad.log().contains("Unauthenticated"), "{}", bad.log());
+    assert!(head.log().contains("wrong or missing token"));
+    // The operator service is behind the same check.
+    let (st, _, err) = {
+        let mut other = Harness::new(EXE);
+        other.token = "wrong".into();
+        other.cli(&["watch", "--head", &url])
+    };
+    assert!(!st.success() && err.contains("token"), "{err}");
+    // Then a worker with the token runs the whole study; the intruder ran nothing.
+    let _good = h.worker(&url, "w1", &fake(&log_s, "1"), None);
+    let st = head.expect_exit(Duration::from_secs(60));
+    assert!(st.success(), "{}", head.log());
+    let a = Attempts::read(&log);
+    assert!(a.lines.iter().all(|l| l.worker == "w1"));
+    assert_exactly_once(&h, &data, 288);
+}
+
+#[test]
+fn s13_a_bad_study_is_refused_before_anything_is_dispatched_or_stored() {
+    let _g = serial();
+    let mut h = Harness::new(EXE);
+    let bad = h.write("bad.toml", &DEMO.replace("\"eng12\"", "\"eng99\""));
+    let data = h.path("data");
+    let (st, _, err) = h.cli(&[
+        "head",
+        "--listen",
+        "127.0.0.1:0",
+        "--data",
+        &data.display().to_string(),
+        "--study",
+        &bad.display().to_string(),
+    ]);
+    assert!(!st.success());
+    assert!(
+        err.contains("bad.toml") && err.contains("line 7") && err.contains("eng99"),
+        "{err}"
+    );
+    assert!(!data.exists(), "nothing was written");
+    let (st, _, err) = h.cli(&[
+        "run",
+        &bad.display().to_string(),
+        "--data",
+        &data.display().to_string(),
+    ]);
+    assert!(!st.success() && err.contains("eng99"), "{err}");
+    assert!(!data.exists());
+    // A head waiting for a study refuses a bad submission and takes a good one.
+    let (mut head, url) = h.head(&data, None, 0, &[]);
+    let (st, _, err) = h.cli(&["submit", &bad.display().to_string(), "--head", &url]);
+    assert!(!st.success() && err.contains("line 7"), "{err}");
+    let good = h.write("demo.toml", DEMO);
+    let (st, out, err) = h.cli(&["submit", &good.display().to_string(), "--head", &url]);
+    assert!(st.success(), "{err}");
+    assert!(out.contains("288 variants, 16 references"), "{out}");
+    let log = h.path("attempts.log");
+    let log_s = log.display().to_string();
+    let _w = h.worker(&url, "w1", &fake(&log_s, "1"), None);
+    let st = head.expect_exit(Duration::from_secs(60));
+    assert!(st.success(), "{}", head.log());
+    assert_exactly_once(&h, &data, 288);
+}
+
+#[test]
+fn a_failing_reference_blocks_its_dependents_and_the_run_ends_with_a_failure_report() {
+    let _g = serial();
+    let mut h = Harness::new(EXE);
+    let study = h.write("demo.toml", DEMO);
+    let data = h.path("data");
+    let log = h.path("attempts.log");
+    let log_s = log.display().to_string();
+    let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
+    let failing = "pickup/base/conv/eng19/6AU/MR3/AERO0/ROLL0";
+    let mut args = fake(&log_s, "1");
+    args.extend(["--fake-fail", failing]);
+    let _w1 = h.worker(&url, "w1", &args, None);
+    let _w2 = h.worker(&url, "w2", &args, None);
+    let st = head.expect_exit(Duration::from_secs(60));
+    assert!(
+        !st.success(),
+        "a run with a failed reference is not a success"
+    );
+    let l = head.log();
+    // The reference's 11 dependents (3 transmissions x 2 AERO x 2 ROLL on MR3, which is sized
+    // anew, minus the reference itself) are blocked; the other 276 variants are stored.
+    assert!(
+        l.contains(&format!("failed {failing}: fake failure")),
+        "{l}"
+    );
+    assert!(l.contains("276 of 288 variants stored"), "{l}");
+    assert!(l.contains("1 failed, 11 blocked"), "{l}");
+    let rows = h.export(&data).by_key();
+    let blocked = 288 - 1 - rows.len();
+    assert_eq!(
+        blocked, 11,
+        "3 x 2 x 2 - 1 dependents of the failed reference"
+    );
+    let (_, status, _) = h.cli(&["status", "--data", &data.display().to_string()]);
+    assert!(
+        status.contains("1 failed") && status.contains(failing),
+        "{status}"
+    );
+}
+
+#[test]
+fn a_worker_given_sigterm_drains_hands_back_its_queue_and_exits_cleanly() {
+    let _g = serial();
+    let mut h = Harness::new(EXE);
+    let study = h.write("demo.toml", DEMO);
+    let data = h.path("data");
+    let log = h.path("attempts.log");
+    let log_s = log.display().to_string();
+    let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
+    let mut w1 = h.worker(&url, "w1", &fake(&log_s, "20"), None);
+    let _w2 = h.worker(&url, "w2", &fake(&log_s, "20"), None);
+    assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 30));
+    w1.signal("-TERM");
+    let s = w1.expect_exit(Duration::from_secs(30));
+    assert!(s.success(), "{s}\n{}", w1.log());
+    assert!(head.log().contains("worker drained"));
+    let st = head.expect_exit(Duration::from_secs(120));
+    assert!(st.success(), "{}", head.log());
+    assert_exactly_once(&h, &data, 288);
+    // Nothing w1 started was left unfinished: it finished what it ran before leaving.
+    let a = Attempts::read(&log);
+    let w1_starts = a.events("start").filter(|l| l.worker == "w1").count();
+    let w1_ends = a.events("end").filter(|l| l.worker == "w1").count();
+    assert_eq!(w1_starts, w1_ends);
+    // No lease had to expire: the drained worker handed its queue back.
+    assert!(!head.log().contains("lease expired"), "{}", head.log());
+}

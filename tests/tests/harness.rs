@@ -1,0 +1,116 @@
+//! The two-worker localhost harness: a head and two worker processes on loopback run the demo
+//! study (288 variants, 16 references) — once with the real simcore, once with the fake runner
+//! whose attempts log shows when each job started.
+
+use std::time::Duration;
+
+use cafesim_tests::{serial, Attempts, Harness};
+
+const EXE: &str = env!("CARGO_BIN_EXE_cafesim-under-test");
+const DEMO: &str = include_str!("../../studies/demo.toml");
+
+#[test]
+fn two_workers_run_the_demo_with_simcore_and_store_every_variant_once() {
+    let _g = serial();
+    let mut h = Harness::new(EXE);
+    let study = h.write("demo.toml", DEMO);
+    let data = h.path("data");
+    let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
+    let mut w1 = h.worker(&url, "w1", &[], None);
+    let mut w2 = h.worker(&url, "w2", &[], None);
+    let st = head.expect_exit(Duration::from_secs(240));
+    assert!(st.success(), "head: {st}\n{}", head.log());
+    // At the end the head drains its workers: both leave cleanly.
+    for w in [&mut w1, &mut w2] {
+        let s = w.expect_exit(Duration::from_secs(30));
+        assert!(s.success(), "{}: {s}\n{}", w.name, w.log());
+    }
+    let export = h.export(&data);
+    let rows = export.by_key();
+    assert_eq!(export.rows.len(), 288, "one row per variant");
+    assert_eq!(rows.len(), 288);
+    let sized: Vec<_> = rows
+        .values()
+        .filter(|r| r["sized_or_inherited"] == "sized")
+        .collect();
+    assert_eq!(sized.len(), 16);
+    // Inherited rows carry their reference's sized engine power and mass, to the bit (the
+    // export prints shortest round-trip decimals).
+    for r in rows
+        .values()
+        .filter(|r| r["sized_or_inherited"] == "inherited")
+    {
+        let reference = &rows[&r["reference"]];
+        assert_eq!(reference["sized_or_inherited"], "sized");
+        assert_eq!(
+            r["engine_power_kw"], reference["engine_power_kw"],
+            "{}",
+            r["key"]
+        );
+        assert_eq!(
+            r["engine_mass_kg"], reference["engine_mass_kg"],
+            "{}",
+            r["key"]
+        );
+    }
+    // Both workers did work, and the combined figure obeys Eq 3 in every row.
+    for w in ["w1", "w2"] {
+        assert!(
+            rows.values().any(|r| r["worker"] == w),
+            "{w} stored nothing"
+        );
+    }
+    for r in rows.values() {
+        let f = |c: &str| r[c].parse::<f64>().unwrap();
+        let combined = 0.55 * f("ftp_gal_per_100mi") + 0.45 * f("hwfet_gal_per_100mi");
+        assert!(
+            (combined - f("combined_gal_per_100mi")).abs() < 1e-12,
+            "{}",
+            r["key"]
+        );
+    }
+}
+
+#[test]
+fn references_are_stored_before_any_of_their_dependents_starts() {
+    let _g = serial();
+    let mut h = Harness::new(EXE);
+    let study = h.write("demo.toml", DEMO);
+    let data = h.path("data");
+    let log = h.path("attempts.log");
+    let log_s = log.display().to_string();
+    let fake = [
+        "--runner",
+        "fake",
+        "--fake-delay-ms",
+        "5",
+        "--attempts-log",
+        &log_s,
+    ];
+    let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
+    let _w1 = h.worker(&url, "w1", &fake, None);
+    let _w2 = h.worker(&url, "w2", &fake, None);
+    let st = head.expect_exit(Duration::from_secs(120));
+    assert!(st.success(), "head: {st}\n{}", head.log());
+    let rows = h.export(&data).by_key();
+    assert_eq!(rows.len(), 288);
+    let attempts = Attempts::read(&log);
+    let starts = attempts.starts_by_key();
+    assert_eq!(starts.len(), 288, "every variant ran");
+    for l in attempts.events("start") {
+        let r = &rows[&l.key];
+        if r["sized_or_inherited"] == "inherited" {
+            let reference = &rows[&r["reference"]];
+            let committed: u128 = reference["committed_unix_ns"].parse().unwrap();
+            assert!(
+                l.unix_ns > committed,
+                "{} started at {} before its reference {} was stored at {committed}",
+                l.key,
+                l.unix_ns,
+                r["reference"]
+            );
+            // The fake dependent reports what it inherited: its reference's stored power.
+            assert_eq!(r["engine_power_kw"], reference["engine_power_kw"]);
+        }
+    }
+}
