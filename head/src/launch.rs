@@ -121,6 +121,11 @@ pub fn run_local(
     if n == 0 || n > 256 {
         anyhow::bail!("--workers: must be 1-256");
     }
+    // The store is checked before any worker starts (another study's store is refused here), and a
+    // run that is already complete starts none.
+    std::fs::create_dir_all(data).with_context(|| format!("creating {}", data.display()))?;
+    let stored = crate::store::Store::open(data, &parsed.name, parsed.hash, &text, true)?.len();
+    let spawn = if stored >= parsed.variants.len() { 0 } else { n };
     let token = random_token()?;
     let mut opts = HeadOptions::new(data.to_path_buf(), token.clone());
     tuning.apply(&mut opts)?;
@@ -135,7 +140,7 @@ pub fn run_local(
             .context("binding 127.0.0.1")?;
         let url = format!("http://{}", listener.local_addr()?);
         let mut children = Vec::new();
-        for i in 0..n {
+        for i in 0..spawn {
             let child = tokio::process::Command::new(&exe)
                 .args([
                     "worker",
