@@ -69,6 +69,9 @@ enum Command {
         /// `cafesim submit`.
         #[arg(long)]
         study: Option<PathBuf>,
+        /// This is a restart: refuse to start unless DATA holds the run's store.
+        #[arg(long)]
+        resume: bool,
         /// File holding the shared secret (otherwise `CAFESIM_TOKEN`).
         #[arg(long)]
         token_file: Option<PathBuf>,
@@ -255,6 +258,7 @@ pub fn main() -> ExitCode {
             listen,
             data,
             study,
+            resume,
             token_file,
             log_json,
             tuning,
@@ -264,6 +268,7 @@ pub fn main() -> ExitCode {
                 listen,
                 &data,
                 study.as_deref(),
+                resume,
                 token_file.as_deref(),
                 &tuning.tuning(),
             )

@@ -125,7 +125,11 @@ pub fn run_local(
     // run that is already complete starts none.
     std::fs::create_dir_all(data).with_context(|| format!("creating {}", data.display()))?;
     let stored = crate::store::Store::open(data, &parsed.name, parsed.hash, &text, true)?.len();
-    let spawn = if stored >= parsed.variants.len() { 0 } else { n };
+    let spawn = if stored >= parsed.variants.len() {
+        0
+    } else {
+        n
+    };
     let token = random_token()?;
     let mut opts = HeadOptions::new(data.to_path_buf(), token.clone());
     tuning.apply(&mut opts)?;
@@ -196,9 +200,18 @@ pub fn run_head(
     listen: SocketAddr,
     data: &Path,
     study: Option<&Path>,
+    resume: bool,
     token_file: Option<&Path>,
     tuning: &Tuning,
 ) -> Result<String> {
+    // A restarted head never starts empty (RELIABILITY.md §0.7): with --resume the store must be
+    // there; it is then checked against the study (another study's store is refused).
+    if resume && !data.join("store").join("db").exists() {
+        anyhow::bail!(
+            "--resume: no store in {} (a restarted head never starts empty; check --data, or drop --resume for a first start)",
+            data.display()
+        );
+    }
     let token = cafesim_worker::read_token(token_file)?;
     let mut opts = HeadOptions::new(data.to_path_buf(), token);
     tuning.apply(&mut opts)?;
@@ -213,8 +226,15 @@ pub fn run_head(
         None => Start::Stored,
     };
     // A bad study or store is refused before the port is opened.
-    if let Start::Study(f, t) = &start {
-        crate::study::expand(f, t)?;
+    match &start {
+        Start::Study(f, t) => {
+            crate::study::expand(f, t)?;
+        }
+        Start::Stored if data.join("store").join("db").exists() => {
+            let text = crate::store::Store::study_text(data)?;
+            crate::study::expand("the stored study", &text)?;
+        }
+        Start::Stored => {}
     }
     let rt = runtime()?;
     let report = rt.block_on(async {

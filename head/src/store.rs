@@ -17,7 +17,7 @@ const FORMAT_VERSION: u8 = 1;
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
     /// sled failed (I/O or a damaged database).
-    #[error("store {path}: {source}")]
+    #[error("store {path}")]
     Sled {
         /// The directory.
         path: PathBuf,
@@ -106,7 +106,7 @@ impl Store {
         create: bool,
     ) -> Result<Self, StoreError> {
         let path = dir.join("store");
-        if !create && !path.exists() {
+        if !create && !path.join("db").exists() {
             return Err(StoreError::Corrupt {
                 path,
                 reason: "no store here (run `cafesim run` first, or check --data)".into(),
@@ -167,7 +167,7 @@ impl Store {
     /// the store briefly: call it while no `Store` of the directory is open.
     pub fn study_text(dir: &Path) -> Result<String, StoreError> {
         let path = dir.join("store");
-        if !path.exists() {
+        if !path.join("db").exists() {
             return Err(StoreError::Corrupt {
                 path,
                 reason: "no store here (run `cafesim run` first, or check --data)".into(),

@@ -166,7 +166,9 @@ fn s4_the_head_killed_and_restarted_resumes_loses_nothing_acknowledged_and_rerun
         );
     }
     // Restart on the same port: the workers reconnect, re-attach, and the run resumes.
-    let (mut head2, _) = h.head(&data, None, port, &FAST);
+    let mut again = FAST.to_vec();
+    again.push("--resume");
+    let (mut head2, _) = h.head(&data, None, port, &again);
     let st = head2.expect_exit(Duration::from_secs(120));
     assert!(st.success(), "restarted head: {st}\n{}", head2.log());
     for w in [&mut w1, &mut w2] {
@@ -336,4 +338,77 @@ fn a_worker_given_sigterm_drains_hands_back_its_queue_and_exits_cleanly() {
     assert_eq!(w1_starts, w1_ends);
     // No lease had to expire: the drained worker handed its queue back.
     assert!(!head.log().contains("lease expired"), "{}", head.log());
+}
+
+/// Name and length of every file of a directory.
+fn snapshot(dir: &Path) -> Vec<(String, usize)> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_file() {
+            let b = std::fs::read(&p).unwrap();
+            out.push((p.display().to_string(), b.len()));
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn s14_a_missing_damaged_or_foreign_store_is_refused_and_nothing_is_deleted() {
+    let _g = serial();
+    let mut h = Harness::new(EXE);
+    let study = h.write("demo.toml", DEMO);
+    let data = h.path("data");
+    let d = data.display().to_string();
+    // A restart (--resume) on a directory without a store refuses to start empty.
+    let (st, _, err) = h.cli(&["head", "--listen", "127.0.0.1:0", "--data", &d, "--resume"]);
+    assert!(!st.success() && err.contains("no store"), "{err}");
+    assert!(!data.join("store").exists(), "nothing created");
+    // A finished run's store, then damaged: refused with the store named, and not modified.
+    let log = h.path("attempts.log");
+    let log_s = log.display().to_string();
+    let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
+    let _w = h.worker(&url, "w1", &fake(&log_s, "1"), None);
+    assert!(head.expect_exit(Duration::from_secs(60)).success());
+    // Another study's store is refused.
+    let other = h.write(
+        "other.toml",
+        &DEMO.replace("name = \"demo\"", "name = \"other\""),
+    );
+    let (st, _, err) = h.cli(&[
+        "head",
+        "--listen",
+        "127.0.0.1:0",
+        "--data",
+        &d,
+        "--study",
+        &other.display().to_string(),
+    ]);
+    assert!(
+        !st.success() && err.contains("belongs to study `demo`"),
+        "{err}"
+    );
+    let db = data.join("store").join("db");
+    let mut bytes = std::fs::read(&db).unwrap();
+    for b in &mut bytes[100..140] {
+        *b ^= 0x5a;
+    }
+    std::fs::write(&db, &bytes).unwrap();
+    let before = snapshot(&data.join("store"));
+    let (st, _, err) = h.cli(&["head", "--listen", "127.0.0.1:0", "--data", &d, "--resume"]);
+    assert!(!st.success(), "a damaged store is refused");
+    assert!(
+        err.contains(&format!("store {}", data.join("store").display())) && err.contains("corrupt"),
+        "{err}"
+    );
+    let (st, _, err) = h.cli(&["status", "--data", &d]);
+    assert!(!st.success() && err.contains("corrupt"), "{err}");
+    // No file is deleted or truncated. (sled 0.34.7's recovery may rewrite the damaged part of its
+    // log while refusing it, so the bytes are not compared: README "Recovering a damaged store".)
+    assert_eq!(
+        snapshot(&data.join("store")),
+        before,
+        "no file deleted or truncated"
+    );
 }

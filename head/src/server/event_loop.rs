@@ -403,7 +403,12 @@ impl EventLoop {
                     digest,
                 };
                 run.in_flight += 1;
-                if run.writer.send(WriterCmd::Commit(Box::new(item))).await.is_err() {
+                if run
+                    .writer
+                    .send(WriterCmd::Commit(Box::new(item)))
+                    .await
+                    .is_err()
+                {
                     run.in_flight -= 1;
                 }
             }
