@@ -107,6 +107,19 @@ pub fn run_study(study: &Study, store: &Store, threads: usize, step_s: f64) -> R
     Ok(summary)
 }
 
+/// Cycles whose statistics get columns of their own.
+const CYCLES: [&str; 3] = ["udds", "hwfet", "us06"];
+/// The statistics of each cycle, in column order (`time_in_gear_s`: seconds per gear, first gear
+/// first, separated by spaces).
+const CYCLE_FIELDS: [&str; 6] = [
+    "engine_efficiency",
+    "lockup_share",
+    "upshifts",
+    "downshifts",
+    "trace_miss_s",
+    "time_in_gear_s",
+];
+
 /// Writes the export: one row per variant with its technologies, sizing provenance, figures and
 /// the run's provenance (study hash, simulator version, worker, attempt).
 pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) -> Result<()> {
@@ -130,7 +143,7 @@ pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) ->
             "hwfet_mpg",
             "combined_mpg",
             "us06_mpg",
-            "upshifts",
+            "combined_co2_g_per_mi",
             "trace_miss_s",
             "study_hash",
             "simulator",
@@ -141,6 +154,12 @@ pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) ->
         ]
         .map(String::from),
     );
+    // Each cycle's statistics, in columns of their own.
+    for c in CYCLES {
+        for f in CYCLE_FIELDS {
+            header.push(format!("{c}_{f}"));
+        }
+    }
     w.write_record(&header)?;
     let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
     for (idx, stored) in results {
@@ -169,13 +188,7 @@ pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) ->
         ] {
             row.push(opt(x));
         }
-        row.push(
-            r.upshifts
-                .iter()
-                .map(|(c, n)| format!("{c}:{n}"))
-                .collect::<Vec<_>>()
-                .join(" "),
-        );
+        row.push(opt(r.combined_co2_g_per_mi));
         row.push(format!("{}", r.trace_miss_s));
         row.push(format!("{:016x}", study.hash));
         row.push(r.simulator.clone());
@@ -183,6 +196,25 @@ pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) ->
         row.push(stored.attempt.to_string());
         row.push(stored.epoch.to_string());
         row.push(stored.committed_unix_ns.to_string());
+        for c in CYCLES {
+            match r.cycles.iter().find(|s| s.cycle == c) {
+                Some(s) => {
+                    row.push(format!("{}", s.engine_efficiency));
+                    row.push(format!("{}", s.lockup_share));
+                    row.push(s.upshifts.to_string());
+                    row.push(s.downshifts.to_string());
+                    row.push(format!("{}", s.trace_miss_s));
+                    row.push(
+                        s.time_in_gear_s
+                            .iter()
+                            .map(|t| format!("{t}"))
+                            .collect::<Vec<_>>()
+                            .join(" "),
+                    );
+                }
+                None => row.extend(std::iter::repeat_n(String::new(), CYCLE_FIELDS.len())),
+            }
+        }
         w.write_record(&row)?;
     }
     w.flush()?;

@@ -65,6 +65,46 @@ pub struct JobSpec {
     pub step_s: f64,
 }
 
+/// The statistics of one simulated cycle (report "Test Procedure and Energy Consumption
+/// Calculations": the per-cycle figures Autonomie reports).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CycleStats {
+    /// Cycle (`udds`, `hwfet`, `us06`).
+    pub cycle: String,
+    /// Distance driven (m).
+    pub distance_m: f64,
+    /// Fuel burned, hot (kg).
+    pub fuel_kg: f64,
+    /// Average engine efficiency while fuelled (brake work / fuel energy).
+    pub engine_efficiency: f64,
+    /// Upshift events.
+    pub upshifts: u32,
+    /// Downshift events.
+    pub downshifts: u32,
+    /// Share of the moving time with the torque converter locked.
+    pub lockup_share: f64,
+    /// Time in each gear, first gear first (s).
+    pub time_in_gear_s: Vec<f64>,
+    /// Time outside the ±2 mph band (s).
+    pub trace_miss_s: f64,
+}
+
+impl CycleStats {
+    fn of(c: &crate::sim::CycleResult) -> Self {
+        Self {
+            cycle: c.cycle.clone(),
+            distance_m: c.distance_m,
+            fuel_kg: c.fuel_kg,
+            engine_efficiency: c.engine_efficiency,
+            upshifts: c.shifts.up,
+            downshifts: c.shifts.down,
+            lockup_share: c.lockup_share,
+            time_in_gear_s: c.time_in_gear_s.clone(),
+            trace_miss_s: c.trace_miss_s,
+        }
+    }
+}
+
 /// The result record of a job: what the export and the compliance model read.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JobResult {
@@ -98,8 +138,10 @@ pub struct JobResult {
     pub combined_mpg: Option<f64>,
     /// US06 fuel economy (mpg), when run.
     pub us06_mpg: Option<f64>,
-    /// Upshifts on the UDDS, HWFET and US06 (as run).
-    pub upshifts: Vec<(String, u32)>,
+    /// Combined CO2 (g/mi), Eq 3 weighting.
+    pub combined_co2_g_per_mi: Option<f64>,
+    /// Statistics of each cycle run (UDDS and HWFET for the two-cycle procedure, US06).
+    pub cycles: Vec<CycleStats>,
     /// Time outside the ±2 mph band, summed over the cycles run (s).
     pub trace_miss_s: f64,
     /// Simulator version.
@@ -149,7 +191,8 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
         hwfet_mpg: None,
         combined_mpg: None,
         us06_mpg: None,
-        upshifts: Vec::new(),
+        combined_co2_g_per_mi: None,
+        cycles: Vec::new(),
         trace_miss_s: 0.0,
         simulator: crate::SIMULATOR_VERSION.to_string(),
     };
@@ -163,8 +206,9 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
                 r.ftp_mpg = Some(t.ftp.mpg);
                 r.hwfet_mpg = Some(t.hwfet.mpg);
                 r.combined_mpg = Some(t.combined_mpg);
-                r.upshifts.push(("udds".into(), t.udds.shifts.up));
-                r.upshifts.push(("hwfet".into(), t.hwfet.shifts.up));
+                r.combined_co2_g_per_mi = Some(t.combined_co2_g_per_mi);
+                r.cycles.push(CycleStats::of(&t.udds));
+                r.cycles.push(CycleStats::of(&t.hwfet));
                 r.trace_miss_s += t.udds.trace_miss_s + t.hwfet.trace_miss_s;
             }
             single => {
@@ -177,7 +221,7 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
                 if c == crate::cycle::BuiltinCycle::Us06 {
                     r.us06_mpg = Some(c_r.mpg);
                 }
-                r.upshifts.push((c.to_string(), c_r.shifts.up));
+                r.cycles.push(CycleStats::of(&c_r));
                 r.trace_miss_s += c_r.trace_miss_s;
             }
         }

@@ -148,7 +148,8 @@ pub fn fake_result(job: &JobSpec) -> JobResult {
         hwfet_mpg: Some(100.0 / (gal * 0.8)),
         combined_mpg: Some(100.0 / (0.55 * gal * 1.1 + 0.45 * gal * 0.8)),
         us06_mpg: None,
-        upshifts: vec![],
+        combined_co2_g_per_mi: None,
+        cycles: vec![],
         trace_miss_s: 0.0,
         simulator: "fake".into(),
     }

@@ -43,7 +43,8 @@ fn result(study: &Study, job: u32, power: f64) -> JobResult {
         hwfet_mpg: None,
         combined_mpg: None,
         us06_mpg: None,
-        upshifts: vec![],
+        combined_co2_g_per_mi: None,
+        cycles: vec![],
         trace_miss_s: 0.0,
         simulator: "test".into(),
     }
