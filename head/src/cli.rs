@@ -101,6 +101,16 @@ enum Command {
         #[arg(long)]
         token_file: Option<PathBuf>,
     },
+    /// Cancel a head's run: dispatching stops, workers drain, the head exits (the run resumes when
+    /// the head starts again).
+    Cancel {
+        /// The head (`http://HOST:PORT`).
+        #[arg(long, env = "CAFESIM_HEAD")]
+        head: String,
+        /// File holding the shared secret (otherwise `CAFESIM_TOKEN`).
+        #[arg(long)]
+        token_file: Option<PathBuf>,
+    },
     /// A worker (what `cafesim run` starts; on other machines use `cafesim-worker`).
     #[command(hide = true)]
     Worker(cafesim_worker::cli::WorkerArgs),
@@ -279,6 +289,7 @@ pub fn main() -> ExitCode {
             token_file,
         } => crate::launch::submit(&study, &head, token_file.as_deref()),
         Command::Watch { head, token_file } => crate::launch::watch(&head, token_file.as_deref()),
+        Command::Cancel { head, token_file } => crate::launch::cancel(&head, token_file.as_deref()),
         Command::Worker(args) => return cafesim_worker::cli::main_with(args),
         Command::Catalog { what } => {
             use crate::catalog_cmd::{engine, list, Listing};

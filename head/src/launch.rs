@@ -302,6 +302,17 @@ pub fn submit(study: &Path, head: &str, token_file: Option<&Path>) -> Result<Str
     })
 }
 
+/// `cafesim cancel`: stops a head's run (resumable).
+pub fn cancel(head: &str, token_file: Option<&Path>) -> Result<String> {
+    runtime()?.block_on(async {
+        let mut c = operator(head, token_file).await?;
+        c.cancel_run(cafesim_proto::pb::CancelRunRequest { run: None })
+            .await
+            .map_err(|s| anyhow::anyhow!("{}", s.message()))?;
+        Ok("cancelled: the workers drain and the head exits; start it again to resume\n".into())
+    })
+}
+
 /// `cafesim watch`: prints the head's run status every second until the run is over.
 pub fn watch(head: &str, token_file: Option<&Path>) -> Result<String> {
     runtime()?.block_on(async {

@@ -412,3 +412,100 @@ fn s14_a_missing_damaged_or_foreign_store_is_refused_and_nothing_is_deleted() {
         "no file deleted or truncated"
     );
 }
+
+#[test]
+fn s15_with_every_worker_lost_the_run_waits_and_resumes_when_workers_return() {
+    let _g = serial();
+    let mut h = Harness::new(EXE);
+    let study = h.write("demo.toml", DEMO);
+    let data = h.path("data");
+    let log = h.path("attempts.log");
+    let log_s = log.display().to_string();
+    let (mut head, url) = h.head(&data, Some(&study), 0, &FAST);
+    let mut w1 = h.worker(&url, "w1", &fake(&log_s, "20"), None);
+    let mut w2 = h.worker(&url, "w2", &fake(&log_s, "20"), None);
+    assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 40));
+    w1.kill9();
+    w2.kill9();
+    // Three TTLs without workers: the head neither exits nor gives the jobs up.
+    std::thread::sleep(Duration::from_millis(4500));
+    assert!(
+        head.wait(Duration::ZERO).is_none(),
+        "the head waits for workers"
+    );
+    assert!(
+        head.log().contains("no worker is connected"),
+        "{}",
+        head.log()
+    );
+    let _w3 = h.worker(&url, "w3", &fake(&log_s, "1"), None);
+    let st = head.expect_exit(Duration::from_secs(60));
+    assert!(st.success(), "{}", head.log());
+    assert_exactly_once(&h, &data, 288);
+}
+
+#[test]
+fn an_operator_watches_and_cancels_a_run_which_resumes_on_the_next_start() {
+    let _g = serial();
+    let mut h = Harness::new(EXE);
+    let study = h.write("demo.toml", DEMO);
+    let data = h.path("data");
+    let log = h.path("attempts.log");
+    let log_s = log.display().to_string();
+    let port = Harness::free_port();
+    let (mut head, url) = h.head(&data, Some(&study), port, &FAST);
+    let mut w1 = h.worker(&url, "w1", &fake(&log_s, "20"), None);
+    assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 20));
+    let (st, out, err) = h.cli(&["cancel", "--head", &url]);
+    assert!(st.success(), "{err}");
+    assert!(out.contains("cancelled"));
+    // The head stops cleanly (exit 0: the run is resumable), and so does its worker.
+    let st = head.expect_exit(Duration::from_secs(30));
+    assert!(st.success(), "{}", head.log());
+    assert!(head.log().contains("run cancelled"), "{}", head.log());
+    assert!(
+        w1.expect_exit(Duration::from_secs(30)).success(),
+        "{}",
+        w1.log()
+    );
+    let stored = h.export(&data).rows.len();
+    assert!((20..288).contains(&stored), "{stored}");
+    // Started again, it resumes: the stored jobs do not run again, the rest do.
+    let before = Attempts::read(&log).lines.len();
+    let (mut head, url) = h.head(
+        &data,
+        None,
+        port,
+        &["--resume", "--reconnect-grace-s", "0.2"],
+    );
+    let watcher = {
+        let url = url.clone();
+        let token = h.token.clone();
+        std::thread::spawn(move || {
+            let out = std::process::Command::new(EXE)
+                .args(["watch", "--head", &url])
+                .env("CAFESIM_TOKEN", token)
+                .output()
+                .unwrap();
+            String::from_utf8_lossy(&out.stdout).into_owned()
+        })
+    };
+    let _w2 = h.worker(&url, "w2", &fake(&log_s, "5"), None);
+    assert!(
+        head.expect_exit(Duration::from_secs(60)).success(),
+        "{}",
+        head.log()
+    );
+    let rows = assert_exactly_once(&h, &data, 288);
+    let after = &Attempts::read(&log).lines[before..];
+    assert_eq!(
+        after.iter().filter(|l| l.event == "start").count(),
+        288 - stored
+    );
+    assert!(rows.values().any(|r| r["epoch"] == "2"));
+    let watched = watcher.join().unwrap();
+    assert!(
+        watched.contains("finished") && watched.contains("288/288 done"),
+        "{watched}"
+    );
+}

@@ -104,6 +104,8 @@ pub enum Event {
     },
     /// An operator asks for the run's status.
     Status(oneshot::Sender<Option<pb::RunStatus>>),
+    /// An operator follows the run: a status every second and a last one when the run is over.
+    Watch(mpsc::Sender<Result<pb::RunStatus, Status>>),
     /// An operator cancels the run (or the head got SIGTERM): stop dispatching, drain, exit.
     Cancel(oneshot::Sender<bool>),
     /// An operator fetches the stored results.
@@ -144,6 +146,8 @@ pub struct EventLoop {
     flushed: Option<mpsc::UnboundedReceiver<Flushed>>,
     draining_since: Option<Instant>,
     last_pause_notice: Option<Instant>,
+    watchers: Vec<mpsc::Sender<Result<pb::RunStatus, Status>>>,
+    last_watch: Instant,
 }
 
 impl EventLoop {
@@ -156,6 +160,8 @@ impl EventLoop {
             flushed: None,
             draining_since: None,
             last_pause_notice: None,
+            watchers: Vec::new(),
+            last_watch: Instant::now(),
         }
     }
 
@@ -197,6 +203,11 @@ impl EventLoop {
             }
         }
         let run = self.run.take()?;
+        // The watchers' last status is the run's final one; their streams end with the head.
+        let last = run.status(self.sessions.len());
+        for w in self.watchers.drain(..) {
+            let _ = w.try_send(Ok(last.clone()));
+        }
         Some(run.finish())
     }
 
@@ -261,6 +272,16 @@ impl EventLoop {
                 let _ = reply.send(answer);
                 self.dispatch_all();
             }
+            Event::Watch(tx) => match &self.run {
+                Some(run) => {
+                    if tx.try_send(Ok(run.status(self.sessions.len()))).is_ok() {
+                        self.watchers.push(tx);
+                    }
+                }
+                None => {
+                    let _ = tx.try_send(Err(Status::not_found("no run yet")));
+                }
+            },
             Event::Status(reply) => {
                 let _ = reply.send(self.run.as_ref().map(|r| r.status(self.sessions.len())));
             }
@@ -522,6 +543,17 @@ impl EventLoop {
         let Some(run) = &mut self.run else {
             return;
         };
+        if !self.watchers.is_empty() && self.last_watch.elapsed() >= Duration::from_secs(1) {
+            self.last_watch = Instant::now();
+            let st = run.status(self.sessions.len());
+            // A watcher that does not read loses updates, not the head's time.
+            self.watchers.retain(|w| {
+                !matches!(
+                    w.try_send(Ok(st.clone())),
+                    Err(mpsc::error::TrySendError::Closed(_))
+                )
+            });
+        }
         if run.state != RunState::Running {
             return;
         }

@@ -2,8 +2,6 @@
 //! submitted study is validated completely before the head takes it (S13); a bad one is refused
 //! with INVALID_ARGUMENT naming the file and line, and nothing is stored.
 
-use std::time::Duration;
-
 use cafesim_proto::pb::{
     self, operator_service_server::OperatorService, CancelRunRequest, CancelRunResponse,
     FetchResultsRequest, ListRunsRequest, ListRunsResponse, ResultRow, RunStatus, SubmitRunRequest,
@@ -35,10 +33,6 @@ impl OperatorSvc {
         rx.await
             .map_err(|_| Status::unavailable("the head is stopping"))
     }
-}
-
-fn terminal(state: &str) -> bool {
-    !matches!(state, "running")
 }
 
 #[tonic::async_trait]
@@ -78,26 +72,11 @@ impl OperatorService for OperatorSvc {
         &self,
         _req: Request<WatchStatusRequest>,
     ) -> Result<Response<Self::WatchStatusStream>, Status> {
-        let (tx, rx) = mpsc::channel(4);
-        let events = self.events.clone();
-        tokio::spawn(async move {
-            loop {
-                let (otx, orx) = oneshot::channel();
-                if events.send(Event::Status(otx)).await.is_err() {
-                    break;
-                }
-                let Ok(status) = orx.await else { break };
-                let Some(s) = status else {
-                    let _ = tx.send(Err(Status::not_found("no run yet"))).await;
-                    break;
-                };
-                let end = terminal(&s.state);
-                if tx.send(Ok(s)).await.is_err() || end {
-                    break;
-                }
-                tokio::time::sleep(Duration::from_secs(1)).await;
-            }
-        });
+        let (tx, rx) = mpsc::channel(8);
+        self.events
+            .send(Event::Watch(tx))
+            .await
+            .map_err(|_| Status::unavailable("the head is stopping"))?;
         Ok(Response::new(ReceiverStream::new(rx)))
     }
 
