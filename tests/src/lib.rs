@@ -114,6 +114,8 @@ pub struct Harness {
     dir: tempfile::TempDir,
     /// The shared secret the head and its workers use.
     pub token: String,
+    /// `CAFESIM_LOG` of the heads started from now on.
+    pub head_log: String,
     n: usize,
 }
 
@@ -124,6 +126,7 @@ impl Harness {
             exe: PathBuf::from(exe),
             dir: tempfile::tempdir().expect("a temporary directory"),
             token: "harness-token-0123456789".into(),
+            head_log: "info".into(),
             n: 0,
         }
     }
@@ -206,8 +209,8 @@ impl Harness {
             args.push(s.display().to_string());
         }
         args.extend(extra.iter().map(|s| s.to_string()));
-        let token = self.token.clone();
-        let p = self.spawn("head", &args, &token, "info");
+        let (token, filter) = (self.token.clone(), self.head_log.clone());
+        let p = self.spawn("head", &args, &token, &filter);
         let mut url = String::new();
         let ok = wait_for(Duration::from_secs(20), || {
             let log = p.log();
@@ -374,6 +377,29 @@ pub fn acknowledged(worker_log: &str) -> Vec<u64> {
                 .next()?
                 .parse()
                 .ok()
+        })
+        .collect()
+}
+
+/// The head's dispatch log (`dispatched job=N ... unix_ns=T`, at debug level): (job, unix ns).
+pub fn dispatches(head_log: &str) -> Vec<(u64, u128)> {
+    let field = |l: &str, name: &str| -> Option<String> {
+        let i = l.find(name)? + name.len();
+        Some(
+            l[i..]
+                .split(|c: char| !c.is_ascii_digit())
+                .next()?
+                .to_string(),
+        )
+    };
+    head_log
+        .lines()
+        .filter(|l| l.contains(" dispatched "))
+        .filter_map(|l| {
+            Some((
+                field(l, " job=")?.parse().ok()?,
+                field(l, " unix_ns=")?.parse().ok()?,
+            ))
         })
         .collect()
 }

@@ -4,7 +4,7 @@
 
 use std::time::Duration;
 
-use cafesim_tests::{serial, Attempts, Harness};
+use cafesim_tests::{dispatches, serial, Attempts, Harness};
 
 const EXE: &str = env!("CARGO_BIN_EXE_cafesim-under-test");
 const DEMO: &str = include_str!("../../studies/demo.toml");
@@ -87,6 +87,7 @@ fn references_are_stored_before_any_of_their_dependents_starts() {
         "--attempts-log",
         &log_s,
     ];
+    h.head_log = "info,cafesim_head::server::event_loop=debug".into();
     let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
     let _w1 = h.worker(&url, "w1", &fake, None);
     let _w2 = h.worker(&url, "w2", &fake, None);
@@ -97,6 +98,25 @@ fn references_are_stored_before_any_of_their_dependents_starts() {
     let attempts = Attempts::read(&log);
     let starts = attempts.starts_by_key();
     assert_eq!(starts.len(), 288, "every variant ran");
+    // The head's own dispatch log: every dependent was dispatched after its reference's commit.
+    let key_of: std::collections::HashMap<u64, &str> = attempts
+        .lines
+        .iter()
+        .map(|l| (l.job, l.key.as_str()))
+        .collect();
+    let sent = dispatches(&head.log());
+    assert!(sent.len() >= 288, "{} dispatches logged", sent.len());
+    for (job, at) in &sent {
+        let r = &rows[key_of[job]];
+        if r["sized_or_inherited"] == "inherited" {
+            let committed: u128 = rows[&r["reference"]]["committed_unix_ns"].parse().unwrap();
+            assert!(
+                *at > committed,
+                "{} dispatched at {at}, its reference stored at {committed}",
+                r["key"]
+            );
+        }
+    }
     for l in attempts.events("start") {
         let r = &rows[&l.key];
         if r["sized_or_inherited"] == "inherited" {

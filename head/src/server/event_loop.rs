@@ -612,6 +612,9 @@ impl EventLoop {
                     break;
                 }
                 s.credits -= taken.len() as u32;
+                for &(job, attempt) in &taken {
+                    tracing::debug!(job, attempt, worker = %s.worker, unix_ns = unix_ns(), "dispatched");
+                }
                 let jobs = taken
                     .into_iter()
                     .map(|(j, attempt)| run.assignment(j, attempt, &s.worker))
