@@ -6,7 +6,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::procedures::{run_cycle, run_two_cycle, Procedure};
+use crate::procedures::{run_drive_cycle_with, run_two_cycle_with, Procedure};
+use crate::sim::SimOptions;
 use crate::sizing::{size, Constraint};
 use crate::vehicle::{build, VehicleSpec};
 
@@ -199,7 +200,7 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
     for p in &job.procedures {
         match p {
             Procedure::Epa2Cycle => {
-                let t = run_two_cycle(&veh, job.step_s)?;
+                let t = run_two_cycle_with(&veh, job.step_s, &SimOptions::default())?.0;
                 r.ftp_gal_per_100mi = Some(t.ftp.gal_per_100mi);
                 r.hwfet_gal_per_100mi = Some(t.hwfet.gal_per_100mi);
                 r.combined_gal_per_100mi = Some(t.combined_gal_per_100mi);
@@ -217,7 +218,12 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
                     Procedure::Hwfet => crate::cycle::BuiltinCycle::Hwfet,
                     _ => crate::cycle::BuiltinCycle::Us06,
                 };
-                let (c_r, _) = run_cycle(&veh, c, job.step_s, false)?;
+                let (c_r, _) = run_drive_cycle_with(
+                    &veh,
+                    &crate::cycle::DriveCycle::builtin(c),
+                    job.step_s,
+                    &SimOptions::default(),
+                )?;
                 if c == crate::cycle::BuiltinCycle::Us06 {
                     r.us06_mpg = Some(c_r.mpg);
                 }

@@ -34,7 +34,7 @@ fn energy_balance_closes_on_every_cycle() {
     let veh = example("midsize_base.toml");
     for c in [BuiltinCycle::Udds, BuiltinCycle::Hwfet, BuiltinCycle::Us06] {
         let (r, _) = run_cycle(&veh, c, 0.1, false).unwrap();
-        let e = r.energy;
+        let e = r.energy.expect("run_cycle books the energy flows");
         let rel = (e.engine_work_j - e.destinations_j()).abs() / e.engine_work_j.abs();
         assert!(
             rel < 0.01,
@@ -166,7 +166,7 @@ fn dct_cvt_and_manual_run_the_two_cycle_procedure() {
             r.udds.trace_miss_s < 5.0 && r.hwfet.trace_miss_s < 5.0,
             "{t}: trace miss"
         );
-        let e = r.udds.energy;
+        let e = r.udds.energy.expect("run_two_cycle books the energy flows");
         assert!(
             (e.engine_work_j - e.destinations_j()).abs() / e.engine_work_j < 0.01,
             "{t}: energy balance"

@@ -79,8 +79,8 @@ fn coastdown_input_refuses_double_counting_and_runs() {
     assert!((veh.body.chassis.mass_kg - 3625.0 * simcore::units::KG_PER_LB).abs() < 1e-9);
     let (r, _) = run_cycle(&veh, BuiltinCycle::Hwfet, 0.1, false).unwrap();
     // Road-load work equals the coastdown law integrated over the driven speeds; no rolling term.
-    assert_eq!(r.energy.rolling_j, 0.0);
-    let e = r.energy;
+    let e = r.energy.expect("run_cycle books the energy flows");
+    assert_eq!(e.rolling_j, 0.0);
     assert!((e.engine_work_j - e.destinations_j()).abs() / e.engine_work_j < 0.01);
 }
 

@@ -7,7 +7,7 @@
 
 use crate::components::engine_map::EngineMap;
 use crate::error::{Error, Result};
-use crate::interp::{Table1, Table2};
+use crate::interp::{GridCurves, GridTable2, Table1, Table2};
 use crate::units::rpm_to_radps;
 
 /// Turbo-lag parameters: the torque above the naturally aspirated line builds up as a first-order
@@ -47,12 +47,12 @@ impl TurboLag {
 pub struct Engine {
     /// The map it was built from (kept for reporting and sizing).
     pub map: EngineMap,
-    wot: Table1,
-    na: Table1,
-    ctt: Table1,
-    fuel: Table2,
-    deac_fuel: Option<Table2>,
-    deac_max: Option<Table1>,
+    /// Full-load, naturally aspirated and closed-throttle torque over an even speed grid.
+    curves: GridCurves<3>,
+    /// Fuel map over the same speed grid and an even torque grid.
+    fuel: GridTable2,
+    deac_fuel: Option<GridTable2>,
+    deac_max: Option<GridCurves<1>>,
     /// Lowest torque of the fuel map (N·m): below it fuel is interpolated to zero at CTT (Eq 6).
     min_map_torque_nm: f64,
     /// Idle speed (rad/s).
@@ -93,6 +93,9 @@ pub struct Curves {
     frac: f64,
 }
 
+/// Most cells of the even grids the engine's tables are resampled on (per axis).
+const MAX_CELLS: usize = 512;
+
 /// Per-step engine state carried between steps.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EngineState {
@@ -111,19 +114,35 @@ impl Engine {
             w.clone(),
             map.ctt_torque_nm.clone(),
         )?;
-        let fuel = map.fuel_table()?;
+        let curves = GridCurves::resample("engine torque curves", [&wot, &na, &ctt], MAX_CELLS)?;
+        let speed_grid = *curves.grid();
+        let fuel = GridTable2::resample(
+            "engine fuel map",
+            &map.fuel_table()?,
+            Some(speed_grid),
+            (MAX_CELLS, MAX_CELLS),
+        )?;
         let (deac_fuel, deac_max) = match &map.deac {
             Some(d) => (
-                Some(Table2::new(
+                Some(GridTable2::resample(
                     "engine deactivation fuel",
-                    w.clone(),
-                    map.torque_nm.clone(),
-                    d.fuel_kgps.clone(),
+                    &Table2::new(
+                        "engine deactivation fuel",
+                        w.clone(),
+                        map.torque_nm.clone(),
+                        d.fuel_kgps.clone(),
+                    )?,
+                    Some(speed_grid),
+                    (MAX_CELLS, MAX_CELLS),
                 )?),
-                Some(Table1::new(
+                Some(GridCurves::resample(
                     "engine deactivation max torque",
-                    w,
-                    d.max_torque_nm.clone(),
+                    [&Table1::new(
+                        "engine deactivation max torque",
+                        w,
+                        d.max_torque_nm.clone(),
+                    )?],
+                    MAX_CELLS,
                 )?),
             ),
             None => (None, None),
@@ -148,9 +167,7 @@ impl Engine {
             peak_power_w: map.peak_power_w(),
             peak_torque_nm: map.peak_torque_nm(),
             peak_power_speed_radps: peak_power_speed(&wot, map.max_speed_radps),
-            wot,
-            na,
-            ctt,
+            curves,
             fuel,
             deac_fuel,
             deac_max,
@@ -159,19 +176,16 @@ impl Engine {
     }
 
     /// The torque curves at speed `w`.
-    #[inline]
+    #[inline(always)]
     pub fn curves(&self, w: f64) -> Curves {
-        let (cell, frac) = self.wot.axis().locate(w);
-        let wot = if w > self.max_speed_radps {
-            0.0
-        } else {
-            self.wot.at_located(cell, frac)
-        };
+        let (cell, frac) = self.curves.grid().locate(w);
+        let [wot, na, ctt] = self.curves.at_located(cell, frac);
+        let wot = if w > self.max_speed_radps { 0.0 } else { wot };
         Curves {
             w,
             wot,
-            na: self.na.at_located(cell, frac).min(wot),
-            ctt: self.ctt.at_located(cell, frac),
+            na: na.min(wot),
+            ctt,
             cell,
             frac,
         }
@@ -259,7 +273,7 @@ impl Engine {
     #[inline]
     pub fn deac_can_make(&self, w: f64, t: f64) -> bool {
         match &self.deac_max {
-            Some(m) => t <= m.at(w),
+            Some(m) => t <= m.at(w)[0],
             None => false,
         }
     }
@@ -278,7 +292,7 @@ impl Engine {
     }
 
     /// [`Self::fuel_rate`] from curves already read.
-    #[inline]
+    #[inline(always)]
     pub fn fuel_rate_at(&self, c: &Curves, t: f64, deac: bool) -> f64 {
         if c.w < self.starting_speed_radps {
             return 0.0;

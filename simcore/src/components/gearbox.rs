@@ -10,7 +10,7 @@ use crate::components::gearbox_loss::{
     CvtLossModel, LayshaftLossParams,
 };
 use crate::error::{Error, Result};
-use crate::interp::Table3;
+use crate::interp::{GridTable2, Table3};
 
 /// Transmission technology.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -84,10 +84,22 @@ impl ShiftDynamics {
     }
 }
 
+/// Most cells of the even grids the loss tables are resampled on (per axis); the tables of
+/// `gearbox_loss` need 14 (speed) and 300 (torque).
+const MAX_CELLS: usize = 512;
+
 #[derive(Debug, Clone)]
 enum Loss {
-    Geared(Table3),
+    /// One table per gear (first gear first), over even grids of input speed and torque.
+    Geared(Vec<GridTable2>),
     Cvt(Box<CvtLossModel>),
+}
+
+/// Resamples each gear's loss table on even grids (exactly: the tables' nodes share a step).
+fn on_grids(t: &Table3) -> Result<Vec<GridTable2>> {
+    (0..t.layers())
+        .map(|k| GridTable2::resample("gearbox loss", t.layer(k), None, (MAX_CELLS, MAX_CELLS)))
+        .collect()
 }
 
 /// The gearbox plant.
@@ -160,7 +172,7 @@ impl Gearbox {
                         "gear ratios must decrease from first gear to top gear",
                     ));
                 }
-                Loss::Geared(match kind {
+                Loss::Geared(on_grids(&match kind {
                     GearboxKind::Automatic(level) => {
                         automatic_loss_table(&ratios, level, rated_torque_nm)?
                     }
@@ -174,7 +186,7 @@ impl Gearbox {
                         }
                     }
                     GearboxKind::Cvt(_) => unreachable!("handled above"),
-                })
+                })?)
             }
         };
         // Inertias of a passenger-car box: about 0.05 kg·m² at the input, 0.02 at the output.
@@ -213,10 +225,10 @@ impl Gearbox {
     }
 
     /// Loss torque at the input shaft (N·m, ≥ 0) in `gear` (geared) or at `ratio` (CVT), Eq 14.
-    #[inline]
+    #[inline(always)]
     pub fn loss_torque(&self, gear: usize, ratio: f64, w_in: f64, t_in: f64) -> f64 {
         let l = match &self.loss {
-            Loss::Geared(t) => t.at(gear.max(1) - 1, w_in.abs(), t_in),
+            Loss::Geared(t) => t[(gear.max(1) - 1).min(t.len() - 1)].at(w_in.abs(), t_in),
             Loss::Cvt(m) => m.loss_torque_nm(ratio, w_in.abs(), t_in),
         };
         // Blend to zero at standstill so a stopped vehicle is not pushed backwards (as the final

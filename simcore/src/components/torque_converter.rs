@@ -15,7 +15,7 @@
 //! impeller and turbine swap with torque ratio 1.
 
 use crate::error::Result;
-use crate::interp::Table1;
+use crate::interp::{GridCurves, Table1};
 use crate::units::rpm_to_radps;
 
 /// Which family of characteristic curves (report Figure 153 for light duty, Figure 154 for HDPUV).
@@ -38,13 +38,15 @@ const CF_REL: [f64; 12] = [
     1.0, 1.005, 1.02, 1.06, 1.11, 1.22, 1.33, 1.55, 2.1, 3.3, 6.5, 40.0,
 ];
 
+/// Most cells of the even speed-ratio grid the curves are resampled on; `SR_AXIS` needs 200.
+const MAX_CELLS: usize = 400;
+
 /// Torque converter parameters and its characteristic curves, built once per vehicle.
 #[derive(Debug, Clone)]
 pub struct TorqueConverter {
-    /// Torque ratio `T_turbine / T_impeller` over speed ratio.
-    torque_ratio: Table1,
-    /// Capacity factor `ω_impeller / sqrt(T_impeller)` ((rad/s)/sqrt(N·m)) over speed ratio.
-    capacity: Table1,
+    /// Capacity factor `ω_impeller / sqrt(T_impeller)` ((rad/s)/sqrt(N·m)) and torque ratio
+    /// `T_turbine / T_impeller` over speed ratio, on an even grid holding every node of `SR_AXIS`.
+    curves: GridCurves<2>,
     /// Impeller inertia (kg·m²), added to the engine side.
     pub impeller_inertia_kgm2: f64,
     /// Turbine inertia (kg·m²), added to the gearbox input.
@@ -70,9 +72,14 @@ impl TorqueConverter {
             })
             .collect();
         let cf: Vec<f64> = CF_REL.iter().map(|r| r * cf0).collect();
+        let torque_ratio = Table1::new("torque converter torque ratio", SR_AXIS.to_vec(), tr)?;
+        let capacity = Table1::new("torque converter capacity factor", SR_AXIS.to_vec(), cf)?;
         Ok(Self {
-            torque_ratio: Table1::new("torque converter torque ratio", SR_AXIS.to_vec(), tr)?,
-            capacity: Table1::new("torque converter capacity factor", SR_AXIS.to_vec(), cf)?,
+            curves: GridCurves::resample(
+                "torque converter curves",
+                [&capacity, &torque_ratio],
+                MAX_CELLS,
+            )?,
             impeller_inertia_kgm2: 0.05,
             turbine_inertia_kgm2: 0.03,
         })
@@ -81,13 +88,13 @@ impl TorqueConverter {
     /// Torque ratio at a speed ratio (clamped to [0, 1]).
     #[inline]
     pub fn torque_ratio(&self, sr: f64) -> f64 {
-        self.torque_ratio.at(sr)
+        self.curves.at(sr)[1]
     }
 
     /// Capacity factor ((rad/s)/sqrt(N·m)) at a speed ratio.
     #[inline]
     pub fn capacity_factor(&self, sr: f64) -> f64 {
-        self.capacity.at(sr)
+        self.curves.at(sr)[0]
     }
 
     /// Impeller and turbine torque (N·m) of the unlocked converter at impeller speed `w_imp` and
@@ -99,10 +106,9 @@ impl TorqueConverter {
             if w_imp <= 1e-6 {
                 return (0.0, 0.0);
             }
-            let sr = (w_tur / w_imp).max(0.0);
-            let cf = self.capacity_factor(sr);
+            let [cf, tr] = self.curves.at((w_tur / w_imp).max(0.0));
             let t_imp = (w_imp / cf) * (w_imp / cf);
-            (t_imp, self.torque_ratio(sr) * t_imp)
+            (t_imp, tr * t_imp)
         } else {
             // Overrun: the turbine is the driving member; torque ratio 1.
             let sr = (w_imp / w_tur).max(0.0);
@@ -116,20 +122,20 @@ impl TorqueConverter {
     /// speed, analytically from the piecewise-linear capacity curve (used by the implicit update):
     /// with `T = (ω/CF(SR))²`, `SR = ω_t/ω`: `dT/dω = 2ω/CF² + 2·CF'·ω_t/CF³`; in overrun
     /// `T = −(ω_t/CF(ω/ω_t))²`: `dT/dω = 2·CF'·ω_t/CF³`.
-    #[inline]
+    #[inline(always)]
     pub fn impeller_torque_and_slope(&self, w_imp: f64, w_tur: f64) -> (f64, f64) {
         if w_imp >= w_tur {
             if w_imp <= 1e-6 {
                 return (0.0, 0.0);
             }
-            let (cf, dcf) = self.capacity.value_and_slope((w_tur / w_imp).max(0.0));
+            let ([cf, _], [dcf, _]) = self.curves.value_and_slope((w_tur / w_imp).max(0.0));
             let t = (w_imp / cf) * (w_imp / cf);
             (
                 t,
                 2.0 * w_imp / (cf * cf) + 2.0 * dcf * w_tur / (cf * cf * cf),
             )
         } else {
-            let (cf, dcf) = self.capacity.value_and_slope((w_imp / w_tur).max(0.0));
+            let ([cf, _], [dcf, _]) = self.curves.value_and_slope((w_imp / w_tur).max(0.0));
             let t = (w_tur / cf) * (w_tur / cf);
             (-t, 2.0 * dcf * w_tur / (cf * cf * cf))
         }
@@ -139,6 +145,7 @@ impl TorqueConverter {
     /// `J·(ω − ω₀)/dt = T_net − T_impeller(ω, ω_turbine)` (Eq 33 integrated backward-Euler, which
     /// stays stable at the 0.1 s step where the explicit form would oscillate). `t_net` is the engine
     /// torque less accessories; `j` the engine-side inertia. Returns the new impeller speed, ≥ 0.
+    #[inline]
     pub fn solve_impeller_speed(&self, w0: f64, w_tur: f64, t_net: f64, j: f64, dt: f64) -> f64 {
         let f = |w: f64| j * (w - w0) / dt - t_net + self.impeller_torque_and_slope(w, w_tur).0;
         // f is increasing in w: bracket the root and refine by Newton steps kept inside the bracket.
@@ -147,7 +154,9 @@ impl TorqueConverter {
         if f(lo) >= 0.0 {
             return 0.0;
         }
-        while f(hi) < 0.0 {
+        // At `hi ≥ w_tur` the impeller torque is ≥ 0, so f(hi) ≥ j·(hi − w0)/dt − t_net: when that
+        // bound is ≥ 0 already (always, for the `hi` above) the curve need not be read.
+        while !(hi >= w_tur && j * (hi - w0) / dt - t_net >= 0.0) && f(hi) < 0.0 {
             hi *= 2.0;
         }
         let mut w = w0.clamp(lo, hi);

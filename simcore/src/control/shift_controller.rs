@@ -93,7 +93,7 @@ pub struct ShiftController {
 
 impl ShiftController {
     /// Gear the maps ask for, from gear `g`.
-    #[inline]
+    #[inline(always)]
     fn requested(&self, g: usize, inp: &ShiftInputs) -> usize {
         let n = self.ratios.len();
         let fits_up = |t: usize| self.ratios[t - 1] * inp.w_per_ratio >= inp.idle_radps;
@@ -126,6 +126,7 @@ impl ShiftController {
 
     /// Advances the state machine by `dt` from gear `gear`; returns the gear engaged after the step
     /// and whether a shift started in this step.
+    #[inline(always)]
     pub fn step(
         &self,
         state: &mut ShiftState,

@@ -380,6 +380,22 @@ impl SampledCycle {
                 && (t < p.end_s - TIME_EPS_S || (is_last && t <= p.end_s + TIME_EPS_S))
         })
     }
+
+    /// The first point after `k` at which [`Self::phase_index_of_step`] may answer differently than
+    /// at `k` (`usize::MAX` when it cannot change any more), so that a step loop asks only there: on
+    /// the increasing time grid a phase holds the points from the first at or after its start to the
+    /// last before its end, plus perhaps the last point of the cycle.
+    pub fn next_phase_change(&self, k: usize) -> usize {
+        let ts = &self.time_s;
+        let first_at = |b: f64| ts.partition_point(|&t| t < b - TIME_EPS_S);
+        self.phases
+            .iter()
+            .flat_map(|p| [first_at(p.start_s), first_at(p.end_s)])
+            .chain([ts.len().saturating_sub(1)])
+            .filter(|&e| e > k)
+            .min()
+            .unwrap_or(usize::MAX)
+    }
 }
 
 /// Linear interpolation of `ys` over increasing `ts`, clamped to the end values.
@@ -509,6 +525,24 @@ mod tests {
         assert_eq!(s.len(), 4565);
         assert_eq!(s.time_s[4564], 1369.0);
         assert!((s.time_s[4563] - 1368.9).abs() < 1e-9);
+    }
+
+    #[test]
+    fn phase_changes_are_found_where_the_phase_of_a_step_changes() {
+        for b in BuiltinCycle::ALL {
+            for dt in [0.1, 0.3, 1.0] {
+                let s = DriveCycle::builtin(b).resample(dt).unwrap();
+                let mut next = 0;
+                for k in 0..s.len() {
+                    if k < next {
+                        assert_eq!(s.phase_index_of_step(k), s.phase_index_of_step(k - 1));
+                    } else {
+                        next = s.next_phase_change(k);
+                        assert!(next > k);
+                    }
+                }
+            }
+        }
     }
 
     #[test]

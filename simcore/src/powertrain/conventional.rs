@@ -155,83 +155,135 @@ impl Conventional {
         st
     }
 
-    /// One step of the controller and the plant.
-    pub fn step(&self, body: &Body, st: &mut ConvState, demand: Demand, env: &StepEnv) -> StepOut {
-        let mut out = StepOut::default();
-        let (v, dt) = (env.v, env.dt);
+    /// The powertrain prepared for stepping with `body`: the quantities of the step that depend on
+    /// the vehicle only, worked out once.
+    pub fn prepare<'a>(&'a self, body: &'a Body) -> Prepared<'a> {
+        let m = body.chassis.mass_kg;
         let r = body.wheel.radius_m;
         let kfd = self.final_drive.ratio;
-        let idle = self.engine.idle_speed_radps;
-        let full = matches!(demand, Demand::FullThrottle);
-
-        // Road load at the start of the step.
-        let m = body.chassis.mass_kg;
-        let (f_grade, cos_g) = body.chassis.grade_force(env.grade);
-        let f_drag = body.chassis.drag_force(v);
-        let f_roll = if body.chassis.road_load.is_coastdown() {
-            0.0
-        } else {
-            body.wheel.rolling_force(v, m, cos_g)
-        };
-        let j_wheels = if body.chassis.road_load.is_coastdown() {
+        let coastdown = body.chassis.road_load.is_coastdown();
+        let j_wheels = if coastdown {
             body.wheel.driven_inertia_kgm2
         } else {
             body.wheel.inertia_kgm2
         };
         let j_dl =
             j_wheels + self.final_drive.inertia_kgm2 + self.gearbox.output_inertia_kgm2 * kfd * kfd;
-        let m_w = m + j_dl / (r * r);
+        Prepared {
+            pt: self,
+            body,
+            m_w: m + j_dl / (r * r),
+            f_brake_max: body.wheel.max_brake_torque_nm / r,
+            t_traction_wheel: body.wheel.traction_force(m) * r,
+            coastdown,
+            cvt: self.gearbox.kind.is_cvt(),
+        }
+    }
+
+    /// One step of the controller and the plant, booking everything (see [`Prepared::step`]).
+    pub fn step(&self, body: &Body, st: &mut ConvState, demand: Demand, env: &StepEnv) -> StepOut {
+        self.prepare(body).step::<true>(st, demand, env)
+    }
+}
+
+/// A conventional powertrain prepared for one body (see [`Conventional::prepare`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Prepared<'a> {
+    pt: &'a Conventional,
+    body: &'a Body,
+    /// Static mass plus the wheel-side rotating inertia (wheels, final drive, gearbox output) over
+    /// r² (kg), Eq 60, 74 and 17.
+    m_w: f64,
+    /// Largest brake force (N), Eq 58.
+    f_brake_max: f64,
+    /// Largest tractive force times the wheel radius (N·m).
+    t_traction_wheel: f64,
+    /// Road load given as a coastdown curve.
+    coastdown: bool,
+    /// The gearbox is a CVT.
+    cvt: bool,
+}
+
+impl Prepared<'_> {
+    /// One step of the controller and the plant. With `FULL` the step books its energy flows and the
+    /// brake pedal too; the physics is the same either way.
+    #[inline(always)]
+    pub fn step<const FULL: bool>(
+        &self,
+        st: &mut ConvState,
+        demand: Demand,
+        env: &StepEnv,
+    ) -> StepOut {
+        let this = self.pt;
+        let body = self.body;
+        let mut out = StepOut::default();
+        let (v, dt) = (env.v, env.dt);
+        let r = body.wheel.radius_m;
+        let kfd = this.final_drive.ratio;
+        let idle = this.engine.idle_speed_radps;
+        let full = matches!(demand, Demand::FullThrottle);
+
+        // Road load at the start of the step.
+        let m = body.chassis.mass_kg;
+        let (f_grade, cos_g) = body.chassis.grade_force(env.grade);
+        let f_drag = body.chassis.drag_force(v);
+        let f_roll = if self.coastdown {
+            0.0
+        } else {
+            body.wheel.rolling_force(v, m, cos_g)
+        };
+        let m_w = self.m_w;
 
         // Gear (or CVT ratio) selection.
         let w_per_ratio = kfd * v / r;
         let mut alpha = 1.0;
         let mut torque_factor = 1.0;
-        let k_g = if self.gearbox.kind.is_cvt() {
+        let k_g = if self.cvt {
             st.gear = 1;
-            self.cvt_ratio(st, v, w_per_ratio, demand, body, dt)
+            this.cvt_ratio(st, v, w_per_ratio, demand, body, dt)
         } else {
             let inp = ShiftInputs {
                 v,
                 pedal: if full { 1.0 } else { st.pedal },
                 w_per_ratio,
                 idle_radps: idle,
-                max_radps: self.engine.max_speed_radps,
-                shift_duration_s: self.gearbox.shift.duration_s,
+                max_radps: this.engine.max_speed_radps,
+                shift_duration_s: this.gearbox.shift.duration_s,
                 braking: st.brake_time_s > 0.0,
             };
             let from = st.gear;
-            let (g, started) = self.shift.step(&mut st.shift, st.gear, &inp, dt);
+            let (g, started) = this.shift.step(&mut st.shift, st.gear, &inp, dt);
             st.gear = g;
             if started {
                 out.shift_started = true;
                 out.upshift = g > from;
             }
             if let ShiftState::Shifting { elapsed_s, .. } = st.shift {
-                torque_factor = self.gearbox.shift.torque_factor(elapsed_s);
+                torque_factor = this.gearbox.shift.torque_factor(elapsed_s);
                 // Eq 10: input speed low-pass filtered during shifts, but not in performance tests.
                 if !full {
-                    let tau = self.gearbox.shift.speed_filter_tau_s;
+                    let tau = this.gearbox.shift.speed_filter_tau_s;
                     alpha = dt / (tau + dt);
                 }
             }
-            self.gearbox.ratio(g)
+            this.gearbox.ratio(g)
         };
         let k_tot = k_g * kfd;
         let w_kin = k_tot * v / r;
 
         // Coupling state.
-        let has_tc = self.converter.is_some();
-        st.locked = if self.gearbox.kind.is_cvt() {
-            self.lockup.cvt_locked(v, w_kin, idle)
+        let has_tc = this.converter.is_some();
+        st.locked = if self.cvt {
+            this.lockup.cvt_locked(v, w_kin, idle)
         } else if has_tc {
-            self.lockup.locked(st.gear, w_kin, idle)
+            this.lockup.locked(st.gear, w_kin, idle)
         } else {
             // Launch clutch: engaged once the gearbox input catches the engine, open near standstill.
             (st.locked && w_kin >= 0.9 * idle) || (w_kin >= st.w_e && w_kin >= idle)
         };
 
         // Wheel-force demand.
-        let j_es = self.j_engine_side_kgm2;
+        let j_es = this.j_engine_side_kgm2;
         let m_eff = if st.locked {
             m_w + j_es * k_tot * k_tot / (r * r)
         } else {
@@ -246,8 +298,8 @@ impl Conventional {
         // Engine torque request at the gearbox input.
         let w_e = st.w_e;
         let t_acc = body.accessories.engine_torque(w_e);
-        let cv = self.engine.curves(w_e);
-        let tr = match (&self.converter, st.locked) {
+        let cv = this.engine.curves(w_e);
+        let tr = match (&this.converter, st.locked) {
             (Some(tc), false) if w_e > 1.0 => tc.torque_ratio(w_kin / w_e),
             _ => 1.0,
         };
@@ -258,13 +310,13 @@ impl Conventional {
             t_wheel * ETA_ESTIMATE / (k_tot * tr)
         };
         let t_req = t_in_req + t_acc;
-        self.engine.update_turbo_at(
+        this.engine.update_turbo_at(
             &cv,
             if full { f64::INFINITY } else { t_req },
             dt,
             &mut st.eng,
         );
-        let t_avail = self.engine.available_at(&cv, &st.eng);
+        let t_avail = this.engine.available_at(&cv, &st.eng);
 
         // Brake and fuel cut-off: the engine gives at least zero brake torque when fuelled, and its
         // closed-throttle torque when the fuel is cut.
@@ -272,12 +324,12 @@ impl Conventional {
         st.brake_time_s = if braking { st.brake_time_s + dt } else { 0.0 };
         let idling = v < 0.05 && !full && f_dem <= f_res.max(0.0) + 1e-9;
         let fuel_cut = braking
-            && st.brake_time_s >= self.fuel_cut.min_brake_time_s
-            && w_e > self.fuel_cut.min_speed_radps
+            && st.brake_time_s >= this.fuel_cut.min_brake_time_s
+            && w_e > this.fuel_cut.min_speed_radps
             && (st.locked || !has_tc);
         let t_min = if fuel_cut { cv.ctt } else { 0.0 };
         // Traction control: the engine torque is held to what the tyres can pass to the road.
-        let t_traction = body.wheel.traction_force(m) * r / (k_tot * ETA_ESTIMATE * tr) + t_acc;
+        let t_traction = self.t_traction_wheel / (k_tot * ETA_ESTIMATE * tr) + t_acc;
         let t_top = t_avail.min(t_traction).max(t_min);
         let mut t_e = if full {
             t_top
@@ -297,15 +349,15 @@ impl Conventional {
             f_grade,
             f_dem,
             braking,
-            f_brake_max: body.wheel.max_brake_torque_nm / r,
+            f_brake_max: self.f_brake_max,
             gear: st.gear,
             k_g,
             t_acc,
         };
         let w_next = if st.locked {
-            coupling::rigid(
-                &self.gearbox,
-                &self.final_drive,
+            coupling::rigid::<FULL>(
+                &this.gearbox,
+                &this.final_drive,
                 &c,
                 w_e,
                 t_e,
@@ -313,16 +365,18 @@ impl Conventional {
                 alpha,
                 &mut out,
             )
-        } else if let Some(tc) = &self.converter {
-            let j_e = self.engine.inertia_kgm2 + tc.impeller_inertia_kgm2;
-            let j_ts = tc.turbine_inertia_kgm2 + self.gearbox.input_inertia_kgm2;
+        } else if let Some(tc) = &this.converter {
+            let j_e = this.engine.inertia_kgm2 + tc.impeller_inertia_kgm2;
+            let j_ts = tc.turbine_inertia_kgm2 + this.gearbox.input_inertia_kgm2;
             if idling {
                 // Report Mode 1 (idle): the converter transmits nothing; the governor holds idle.
                 t_e = (t_acc + j_e * (idle - w_e) / dt).clamp(cv.ctt, t_avail.max(0.0));
                 let w_n = w_e + (t_e - t_acc) * dt / j_e;
                 out.engine_work_j = t_e * 0.5 * (w_e + w_n) * dt;
-                out.accessory_j = t_acc * 0.5 * (w_e + w_n) * dt;
-                out.engine_inertia_j = (t_e - t_acc) * 0.5 * (w_e + w_n) * dt;
+                if FULL {
+                    out.energy.accessory_j = t_acc * 0.5 * (w_e + w_n) * dt;
+                    out.energy.engine_inertia_j = (t_e - t_acc) * 0.5 * (w_e + w_n) * dt;
+                }
                 out.v_next = 0.0;
                 w_n
             } else {
@@ -334,10 +388,10 @@ impl Conventional {
                     t_e = t_e.max(hold).min(t_avail.max(0.0));
                     w_n = tc.solve_impeller_speed(w_e, w_t, t_e - t_acc, j_e, dt);
                 }
-                coupling::converter(
+                coupling::converter::<FULL>(
                     tc,
-                    &self.gearbox,
-                    &self.final_drive,
+                    &this.gearbox,
+                    &this.final_drive,
                     &c,
                     w_e,
                     w_n,
@@ -348,25 +402,25 @@ impl Conventional {
                 w_n
             }
         } else {
-            self.launch_clutch(&c, st, demand, t_in_req, t_avail, &mut out)
+            this.launch_clutch::<FULL>(&c, st, demand, t_in_req, t_avail, &mut out)
         };
         let fuel_cut = fuel_cut && t_e <= cv.ctt + 1e-9;
 
         // Cylinder deactivation and fuel.
-        let load = self.engine.bmep_pa(t_e) / self.engine.max_bmep_pa();
-        if self.engine.has_deac() {
-            let saves = self.engine.fuel_rate_at(&cv, t_e, true)
-                < self.engine.fuel_rate_at(&cv, t_e, false);
-            let can = self.engine.deac_can_make(w_e, t_e);
+        if this.engine.has_deac() {
+            let load = this.engine.bmep_pa(t_e) / this.engine.max_bmep_pa();
+            let saves = this.engine.fuel_rate_at(&cv, t_e, true)
+                < this.engine.fuel_rate_at(&cv, t_e, false);
+            let can = this.engine.deac_can_make(w_e, t_e);
             st.deac = !fuel_cut
-                && self
+                && this
                     .deac
                     .next(st.deac, w_e, st.gear, load, saves, can, idling);
         }
         out.fuel_kg = if fuel_cut {
             0.0
         } else {
-            self.engine.fuel_rate_at(&cv, t_e, st.deac) * dt
+            this.engine.fuel_rate_at(&cv, t_e, st.deac) * dt
         };
 
         st.w_e = w_next;
@@ -379,12 +433,15 @@ impl Conventional {
         out.engine_speed_radps = w_next;
         out.engine_torque_nm = t_e;
         out.accel_pedal = st.pedal;
-        out.brake_pedal = if out.brake_j > 0.0 && out.v_next + v > 0.0 {
-            (out.brake_j / (0.5 * (v + out.v_next) * dt) * r / body.wheel.max_brake_torque_nm)
-                .min(1.0)
-        } else {
-            0.0
-        };
+        if FULL {
+            let brake_j = out.energy.brake_j;
+            out.brake_pedal = if brake_j > 0.0 && out.v_next + v > 0.0 {
+                (brake_j / (0.5 * (v + out.v_next) * dt) * r / body.wheel.max_brake_torque_nm)
+                    .min(1.0)
+            } else {
+                0.0
+            };
+        }
         out.gear = st.gear;
         out.ratio = k_g;
         out.locked = st.locked;
@@ -393,10 +450,13 @@ impl Conventional {
         out.idling = idling;
         out
     }
+}
 
+impl Conventional {
     /// Launch-clutch step (DCT, manual) while the clutch slips or is open.
     #[allow(clippy::too_many_arguments)]
-    fn launch_clutch(
+    #[inline(always)]
+    fn launch_clutch<const FULL: bool>(
         &self,
         c: &Ctx,
         st: &mut ConvState,
@@ -439,7 +499,7 @@ impl Conventional {
         };
         // Torque the engine cannot deliver leaves the engine speed short of its target.
         let w_next = w_e + (t_e - t_acc - t_clutch) * c.dt / j_e;
-        coupling::clutch_slip(
+        coupling::clutch_slip::<FULL>(
             &self.gearbox,
             &self.final_drive,
             c,

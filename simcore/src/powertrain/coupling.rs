@@ -3,9 +3,10 @@
 //! converter (Eq 33-35, engine and vehicle as two bodies), and through a slipping launch clutch.
 //!
 //! Each solver integrates the vehicle speed over the step with the forces at the start of the step
-//! and books every energy flow with mid-step speeds, so the energy balance of a cycle closes:
-//! engine work = accessories + Δ(rotating KE) + converter, clutch, gearbox and final-drive losses
-//! + Δ(vehicle KE) + brakes + drag + rolling + grade.
+//! and, asked for it (`FULL`), books every energy flow with mid-step speeds, so the energy balance of
+//! a cycle closes: engine work = accessories + Δ(rotating KE) + converter, clutch, gearbox and
+//! final-drive losses + Δ(vehicle KE) + brakes + drag + rolling + grade. The engine work is booked
+//! always (the engine efficiency of the summary reads it).
 
 use crate::components::final_drive::FinalDrive;
 use crate::components::gearbox::Gearbox;
@@ -63,23 +64,32 @@ impl Ctx {
 
 /// Books the vehicle side of a step given the axle torque and the new speed; handles the stop
 /// (the brakes hold the vehicle at zero and take the remainder).
-#[inline]
-fn book_vehicle(c: &Ctx, m_eff: f64, t_axle: f64, v_next: f64, out: &mut StepOut) {
-    let v_mid = 0.5 * (c.v + v_next);
+#[inline(always)]
+fn book_vehicle<const FULL: bool>(
+    c: &Ctx,
+    m_eff: f64,
+    t_axle: f64,
+    v_next: f64,
+    out: &mut StepOut,
+) {
     out.v_next = v_next;
-    out.vehicle_ke_j = 0.5 * m_eff * (v_next * v_next - c.v * c.v);
-    out.drag_j = c.f_drag * v_mid * c.dt;
-    out.rolling_j = c.f_roll * v_mid * c.dt;
-    out.grade_j = c.f_grade * v_mid * c.dt;
+    if !FULL {
+        return;
+    }
+    let v_mid = 0.5 * (c.v + v_next);
+    let e = &mut out.energy;
+    e.vehicle_ke_j = 0.5 * m_eff * (v_next * v_next - c.v * c.v);
+    e.drag_j = c.f_drag * v_mid * c.dt;
+    e.rolling_j = c.f_roll * v_mid * c.dt;
+    e.grade_j = c.f_grade * v_mid * c.dt;
     // Brake work is what the axle delivered beyond kinetic energy and road load: equal to
     // f_brake·v_mid·dt in a free step, and the holding remainder in a step that ends at rest.
-    out.brake_j =
-        t_axle / c.r * v_mid * c.dt - out.vehicle_ke_j - out.drag_j - out.rolling_j - out.grade_j;
+    e.brake_j = t_axle / c.r * v_mid * c.dt - e.vehicle_ke_j - e.drag_j - e.rolling_j - e.grade_j;
 }
 
 /// Losses downstream of the gearbox input for input torque `t_in` at input speed `w_in`; returns
 /// (gearbox loss torque, final-drive loss torque, axle torque).
-#[inline]
+#[inline(always)]
 fn driveline(gb: &Gearbox, fd: &FinalDrive, c: &Ctx, w_in: f64, t_in: f64) -> (f64, f64, f64) {
     let l_gb = gb.loss_torque(c.gear, c.k_g, w_in, t_in);
     let t_fd_in = (t_in - l_gb) * c.k_g;
@@ -87,7 +97,7 @@ fn driveline(gb: &Gearbox, fd: &FinalDrive, c: &Ctx, w_in: f64, t_in: f64) -> (f
     (l_gb, l_fd, (t_fd_in - l_fd) * fd.ratio)
 }
 
-#[inline]
+#[inline(always)]
 fn next_speed(c: &Ctx, m_eff: f64, t_axle: f64) -> f64 {
     let f_brake = c.brake_for(t_axle / c.r);
     let v_next = c.v + c.dt * (t_axle / c.r - f_brake - c.f_res()) / m_eff;
@@ -102,7 +112,8 @@ fn next_speed(c: &Ctx, m_eff: f64, t_axle: f64) -> f64 {
 /// `alpha` during a shift (Eq 10; `alpha` = 1 outside shifts). `j_es` is the inertia turning at engine
 /// speed (engine, converter, gearbox input). Returns the engine speed at the end of the step.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn rigid(
+#[inline(always)]
+pub(crate) fn rigid<const FULL: bool>(
     gb: &Gearbox,
     fd: &FinalDrive,
     c: &Ctx,
@@ -129,24 +140,28 @@ pub(crate) fn rigid(
     let t_j = j_es * (w_next - w_e) / c.dt;
     let t_axle = t0 - t_j * k_tot;
     let w_mid = 0.5 * (w_e + w_next);
-    let v_mid = 0.5 * (c.v + v_next);
-    let w_kin_mid = k_tot * v_mid / c.r;
     out.engine_work_j = t_e * w_mid * c.dt;
-    out.accessory_j = c.t_acc * w_mid * c.dt;
-    out.engine_inertia_j = t_j * w_mid * c.dt;
-    out.gearbox_loss_j = l_gb * w_kin_mid * c.dt;
-    out.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
-    // During a filtered shift the engine turns at another speed than the new gear implies: the
-    // difference is slip of the shifting clutches.
-    out.clutch_loss_j = (t_in_q - t_j - l_gb) * (w_mid - w_kin_mid) * c.dt;
-    book_vehicle(c, c.m_w, t_axle, v_next, out);
+    if FULL {
+        let v_mid = 0.5 * (c.v + v_next);
+        let w_kin_mid = k_tot * v_mid / c.r;
+        let e = &mut out.energy;
+        e.accessory_j = c.t_acc * w_mid * c.dt;
+        e.engine_inertia_j = t_j * w_mid * c.dt;
+        e.gearbox_loss_j = l_gb * w_kin_mid * c.dt;
+        e.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
+        // During a filtered shift the engine turns at another speed than the new gear implies: the
+        // difference is slip of the shifting clutches.
+        e.clutch_loss_j = (t_in_q - t_j - l_gb) * (w_mid - w_kin_mid) * c.dt;
+    }
+    book_vehicle::<FULL>(c, c.m_w, t_axle, v_next, out);
     w_next
 }
 
 /// Unlocked torque converter: engine (with impeller) and vehicle (with turbine) as two bodies.
 /// `t_e` is the engine torque, `j_e` the engine-side inertia, `j_ts` the turbine-side inertia.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn converter(
+#[inline(always)]
+pub(crate) fn converter<const FULL: bool>(
     tc: &TorqueConverter,
     gb: &Gearbox,
     fd: &FinalDrive,
@@ -164,22 +179,26 @@ pub(crate) fn converter(
     let m_eff = c.m_w + j_ts * k_tot * k_tot / (c.r * c.r);
     let v_next = next_speed(c, m_eff, t_axle);
     let w_mid = 0.5 * (w_e + w_next);
-    let v_mid = 0.5 * (c.v + v_next);
-    let w_t_mid = k_tot * v_mid / c.r;
     out.engine_work_j = t_e * w_mid * c.dt;
-    out.accessory_j = c.t_acc * w_mid * c.dt;
-    out.engine_inertia_j = (t_e - c.t_acc - t_imp) * w_mid * c.dt;
-    out.converter_loss_j = (t_imp * w_mid - t_tur * w_t_mid) * c.dt;
-    out.gearbox_loss_j = l_gb * w_t_mid * c.dt;
-    out.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
+    if FULL {
+        let v_mid = 0.5 * (c.v + v_next);
+        let w_t_mid = k_tot * v_mid / c.r;
+        let e = &mut out.energy;
+        e.accessory_j = c.t_acc * w_mid * c.dt;
+        e.engine_inertia_j = (t_e - c.t_acc - t_imp) * w_mid * c.dt;
+        e.converter_loss_j = (t_imp * w_mid - t_tur * w_t_mid) * c.dt;
+        e.gearbox_loss_j = l_gb * w_t_mid * c.dt;
+        e.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
+    }
     // The turbine-side inertia is part of m_eff, so its kinetic energy is in vehicle_ke_j.
-    book_vehicle(c, m_eff, t_axle, v_next, out);
+    book_vehicle::<FULL>(c, m_eff, t_axle, v_next, out);
 }
 
 /// Slipping launch clutch (DCT, manual): the engine runs at `w_next` set by the controller and the
 /// clutch passes torque `t_clutch` to the gearbox input. `j_cs` is the clutch-output-side inertia.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn clutch_slip(
+#[inline(always)]
+pub(crate) fn clutch_slip<const FULL: bool>(
     gb: &Gearbox,
     fd: &FinalDrive,
     c: &Ctx,
@@ -196,13 +215,16 @@ pub(crate) fn clutch_slip(
     let m_eff = c.m_w + j_cs * k_tot * k_tot / (c.r * c.r);
     let v_next = next_speed(c, m_eff, t_axle);
     let w_mid = 0.5 * (w_e + w_next);
-    let v_mid = 0.5 * (c.v + v_next);
-    let w_in_mid = k_tot * v_mid / c.r;
     out.engine_work_j = t_e * w_mid * c.dt;
-    out.accessory_j = c.t_acc * w_mid * c.dt;
-    out.engine_inertia_j = (t_e - c.t_acc - t_clutch) * w_mid * c.dt;
-    out.clutch_loss_j = t_clutch * (w_mid - w_in_mid) * c.dt;
-    out.gearbox_loss_j = l_gb * w_in_mid * c.dt;
-    out.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
-    book_vehicle(c, m_eff, t_axle, v_next, out);
+    if FULL {
+        let v_mid = 0.5 * (c.v + v_next);
+        let w_in_mid = k_tot * v_mid / c.r;
+        let e = &mut out.energy;
+        e.accessory_j = c.t_acc * w_mid * c.dt;
+        e.engine_inertia_j = (t_e - c.t_acc - t_clutch) * w_mid * c.dt;
+        e.clutch_loss_j = t_clutch * (w_mid - w_in_mid) * c.dt;
+        e.gearbox_loss_j = l_gb * w_in_mid * c.dt;
+        e.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
+    }
+    book_vehicle::<FULL>(c, m_eff, t_axle, v_next, out);
 }

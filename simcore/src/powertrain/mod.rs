@@ -57,15 +57,10 @@ pub struct StepEnv {
     pub dt: f64,
 }
 
-/// Everything a step produced. Energies are for this step (J).
+/// Energy flows of one step (J), booked only by a step asked for them (`FULL`, see
+/// [`Prepared::step`]); zero otherwise.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct StepOut {
-    /// Vehicle speed at the end of the step (m/s).
-    pub v_next: f64,
-    /// Fuel burned (kg).
-    pub fuel_kg: f64,
-    /// Engine brake work (J).
-    pub engine_work_j: f64,
+pub struct StepEnergy {
     /// Accessory work (J).
     pub accessory_j: f64,
     /// Change of kinetic energy of the engine-side rotating parts (J).
@@ -88,13 +83,24 @@ pub struct StepOut {
     pub rolling_j: f64,
     /// Work against grade (J).
     pub grade_j: f64,
+}
+
+/// Everything a step produced.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepOut {
+    /// Vehicle speed at the end of the step (m/s).
+    pub v_next: f64,
+    /// Fuel burned (kg).
+    pub fuel_kg: f64,
+    /// Engine brake work (J).
+    pub engine_work_j: f64,
     /// Engine speed at the end of the step (rad/s).
     pub engine_speed_radps: f64,
     /// Engine torque (N·m).
     pub engine_torque_nm: f64,
     /// Accelerator pedal (0-1).
     pub accel_pedal: f64,
-    /// Brake pedal (0-1).
+    /// Brake pedal (0-1); like the energy flows, only from a `FULL` step.
     pub brake_pedal: f64,
     /// Gear engaged (1-based; 1 for a CVT).
     pub gear: usize,
@@ -112,6 +118,35 @@ pub struct StepOut {
     pub deac: bool,
     /// Engine idling (vehicle stopped, idle governor).
     pub idling: bool,
+    /// Energy flows of the step (`FULL` steps only).
+    pub energy: StepEnergy,
+}
+
+/// A powertrain with the per-vehicle quantities of its step worked out for one body, for a
+/// time-step loop (built once per run; holds references only).
+#[derive(Debug, Clone, Copy)]
+pub enum Prepared<'a> {
+    /// A conventional powertrain.
+    Conventional(conventional::Prepared<'a>),
+}
+
+impl Prepared<'_> {
+    /// Advances one step. With `FULL` the step also books its energy flows and the brake pedal
+    /// (what the energy balance and the trace need); without, only what the cycle summary reads.
+    /// The physics is the same either way.
+    #[inline(always)]
+    pub fn step<const FULL: bool>(
+        &self,
+        st: &mut PowertrainState,
+        demand: Demand,
+        env: &StepEnv,
+    ) -> StepOut {
+        match (self, st) {
+            (Prepared::Conventional(p), PowertrainState::Conventional(s)) => {
+                p.step::<FULL>(s, demand, env)
+            }
+        }
+    }
 }
 
 impl Powertrain {
@@ -129,8 +164,15 @@ impl Powertrain {
         }
     }
 
-    /// Advances one step.
-    #[inline]
+    /// The powertrain prepared for stepping with `body` (see [`Prepared`]).
+    pub fn prepare<'a>(&'a self, body: &'a Body) -> Prepared<'a> {
+        match self {
+            Powertrain::Conventional(c) => Prepared::Conventional(c.prepare(body)),
+        }
+    }
+
+    /// Advances one step, booking everything (a `FULL` step of [`Prepared::step`]); a loop over
+    /// many steps prepares the powertrain once instead.
     pub fn step(
         &self,
         body: &Body,
@@ -138,11 +180,7 @@ impl Powertrain {
         demand: Demand,
         env: &StepEnv,
     ) -> StepOut {
-        match (self, st) {
-            (Powertrain::Conventional(c), PowertrainState::Conventional(s)) => {
-                c.step(body, s, demand, env)
-            }
-        }
+        self.prepare(body).step::<true>(st, demand, env)
     }
 
     /// Fuel lower heating value (J/kg) and density (kg/m³).

@@ -6,10 +6,10 @@
 use serde::Serialize;
 
 use super::cold_start::ColdStart;
-use super::run_cycle;
-use crate::cycle::BuiltinCycle;
+use super::run_drive_cycle_with;
+use crate::cycle::{BuiltinCycle, DriveCycle};
 use crate::error::{Error, Result};
-use crate::sim::{CycleResult, Trace};
+use crate::sim::{CycleResult, SimOptions, Trace};
 use crate::units::{L_PER_GAL, M_PER_MILE};
 use crate::vehicle::Vehicle;
 
@@ -96,19 +96,35 @@ pub fn ftp_from_udds(
     })
 }
 
-/// Runs the two-cycle procedure at step `dt_s`.
+/// Runs the two-cycle procedure at step `dt_s`, booking the energy flows of both cycles.
 pub fn run_two_cycle(veh: &Vehicle, dt_s: f64) -> Result<TwoCycleResult> {
     Ok(run_two_cycle_traced(veh, dt_s, false)?.0)
 }
 
-/// Runs the two-cycle procedure at step `dt_s`; with `record`, also returns the UDDS and HWFET traces.
+/// Runs the two-cycle procedure at step `dt_s`, booking the energy flows; with `record`, also
+/// returns the UDDS and HWFET traces.
 pub fn run_two_cycle_traced(
     veh: &Vehicle,
     dt_s: f64,
     record: bool,
 ) -> Result<(TwoCycleResult, Option<(Trace, Trace)>)> {
-    let (udds, udds_trace) = run_cycle(veh, BuiltinCycle::Udds, dt_s, record)?;
-    let (hwfet, hwfet_trace) = run_cycle(veh, BuiltinCycle::Hwfet, dt_s, record)?;
+    let opts = SimOptions {
+        record_trace: record,
+        energy_balance: true,
+    };
+    run_two_cycle_with(veh, dt_s, &opts)
+}
+
+/// Runs the two-cycle procedure at step `dt_s` with explicit options (`SimOptions::default()`: the
+/// figures only, no energy flows, no traces; what a study's jobs need).
+pub fn run_two_cycle_with(
+    veh: &Vehicle,
+    dt_s: f64,
+    opts: &SimOptions,
+) -> Result<(TwoCycleResult, Option<(Trace, Trace)>)> {
+    let cycle = |c: BuiltinCycle| run_drive_cycle_with(veh, &DriveCycle::builtin(c), dt_s, opts);
+    let (udds, udds_trace) = cycle(BuiltinCycle::Udds)?;
+    let (hwfet, hwfet_trace) = cycle(BuiltinCycle::Hwfet)?;
     let (_, density) = veh.powertrain.fuel_properties();
     let ftp = ftp_from_udds(
         &udds,

@@ -16,7 +16,9 @@ use crate::error::{Error, Result};
 use crate::sim::{simulate, CycleResult, SimOptions, Trace};
 use crate::vehicle::Vehicle;
 
-pub use epa_two_cycle::{run_two_cycle, run_two_cycle_traced, FtpResult, TwoCycleResult};
+pub use epa_two_cycle::{
+    run_two_cycle, run_two_cycle_traced, run_two_cycle_with, FtpResult, TwoCycleResult,
+};
 
 /// A procedure the command line and the head can ask for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
@@ -60,7 +62,7 @@ impl fmt::Display for Procedure {
     }
 }
 
-/// Runs one built-in cycle hot at step `dt_s`.
+/// Runs one built-in cycle hot at step `dt_s`, booking the energy flows.
 pub fn run_cycle(
     veh: &Vehicle,
     cycle: BuiltinCycle,
@@ -70,19 +72,32 @@ pub fn run_cycle(
     run_drive_cycle(veh, &DriveCycle::builtin(cycle), dt_s, record)
 }
 
-/// Runs any drive cycle hot at step `dt_s`.
+/// Runs any drive cycle hot at step `dt_s`, booking the energy flows.
 pub fn run_drive_cycle(
     veh: &Vehicle,
     cycle: &DriveCycle,
     dt_s: f64,
     record: bool,
 ) -> Result<(CycleResult, Option<Trace>)> {
-    let sampled = cycle.resample(dt_s)?;
-    simulate(
+    run_drive_cycle_with(
         veh,
-        &sampled,
+        cycle,
+        dt_s,
         &SimOptions {
             record_trace: record,
+            energy_balance: true,
         },
     )
+}
+
+/// Runs any drive cycle hot at step `dt_s` with explicit options (figures only, without energy
+/// flows, for `SimOptions::default()`).
+pub fn run_drive_cycle_with(
+    veh: &Vehicle,
+    cycle: &DriveCycle,
+    dt_s: f64,
+    opts: &SimOptions,
+) -> Result<(CycleResult, Option<Trace>)> {
+    let sampled = cycle.resample(dt_s)?;
+    simulate(veh, &sampled, opts)
 }

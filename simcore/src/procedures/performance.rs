@@ -83,9 +83,9 @@ fn full_pedal_run<const N: usize>(
     let mut t_ivm = None;
     let mut times = [f64::NAN; N];
     let mut next = 0;
+    let pt = veh.powertrain.prepare(&veh.body);
     while t < MAX_TIME_S {
-        let out = veh.powertrain.step(
-            &veh.body,
+        let out = pt.step::<false>(
             &mut st,
             Demand::FullThrottle,
             &StepEnv { v, grade: 0.0, dt },

@@ -17,6 +17,9 @@ pub use trace::Trace;
 pub struct SimOptions {
     /// Record the time-series trace.
     pub record_trace: bool,
+    /// Book the energy flows ([`CycleResult::energy`]); a trace books them too (its brake pedal
+    /// comes from the brake work).
+    pub energy_balance: bool,
 }
 
 /// Simulates a vehicle over a sampled cycle from a hot standstill.
@@ -25,60 +28,67 @@ pub fn simulate(
     cyc: &SampledCycle,
     opts: &SimOptions,
 ) -> Result<(CycleResult, Option<Trace>)> {
-    let n = cyc.len();
+    if opts.record_trace || opts.energy_balance {
+        run::<true>(veh, cyc, opts)
+    } else {
+        run::<false>(veh, cyc, opts)
+    }
+}
+
+/// The time-step loop; `FULL` books the energy flows (and the trace, when asked for).
+fn run<const FULL: bool>(
+    veh: &Vehicle,
+    cyc: &SampledCycle,
+    opts: &SimOptions,
+) -> Result<(CycleResult, Option<Trace>)> {
+    let n = cyc
+        .time_s
+        .len()
+        .min(cyc.speed_mps.len())
+        .min(cyc.grade.len());
+    let (ts, vs, gs) = (&cyc.time_s[..n], &cyc.speed_mps[..n], &cyc.grade[..n]);
+    let pt = veh.powertrain.prepare(&veh.body);
     let mut st = veh.powertrain.initial_state();
     let mut drv = crate::control::driver::DriverState::default();
     let mut acc = summary::Accumulator::new(cyc.phases.len());
-    let mut trace = opts.record_trace.then(|| Trace::with_capacity(n));
+    let mut trace = (FULL && opts.record_trace).then(|| Trace::with_capacity(n));
     let band = veh.driver.miss_band_mps;
     let la = cyc.look_ahead(veh.driver.lookahead_s);
-    let mut v = cyc.speed_mps[0];
+    let mut v = vs.first().copied().unwrap_or(0.0);
     let mut phase = 0;
+    let mut next_phase_change = 0;
     for k in 0..n.saturating_sub(1) {
-        let dt = cyc.time_s[k + 1] - cyc.time_s[k];
-        let a = veh.driver.desired_acceleration(
-            &mut drv,
-            v,
-            cyc.speed_mps[k],
-            cyc.speed_ahead_by(k, &la),
-            dt,
-        );
+        let dt = ts[k + 1] - ts[k];
+        let a = veh
+            .driver
+            .desired_acceleration(&mut drv, v, vs[k], cyc.speed_ahead_by(k, &la), dt);
         let env = StepEnv {
             v,
-            grade: cyc.grade[k],
+            grade: gs[k],
             dt,
         };
-        let out = veh
-            .powertrain
-            .step(&veh.body, &mut st, Demand::Acceleration(a), &env);
+        let out = pt.step::<FULL>(&mut st, Demand::Acceleration(a), &env);
         if !(out.v_next.is_finite()
             && out.fuel_kg.is_finite()
             && out.engine_speed_radps.is_finite())
         {
-            return Err(Error::Simulation {
-                cycle: cyc.name.clone(),
-                step: k,
-                time_s: cyc.time_s[k],
-                reason: format!(
-                    "non-finite state (speed {}, engine speed {}, fuel {})",
-                    out.v_next, out.engine_speed_radps, out.fuel_kg
-                ),
-            });
+            return Err(non_finite(
+                cyc,
+                k,
+                [out.v_next, out.engine_speed_radps, out.fuel_kg],
+            ));
         }
-        if let Some(p) = cyc.phase_index_of_step(k) {
-            phase = p;
+        if k == next_phase_change {
+            if let Some(p) = cyc.phase_index_of_step(k) {
+                phase = p;
+            }
+            next_phase_change = cyc.next_phase_change(k);
         }
-        acc.add(
-            &out,
-            v,
-            cyc.speed_mps[k],
-            cyc.speed_mps[k + 1],
-            dt,
-            band,
-            phase,
-        );
-        if let Some(t) = trace.as_mut() {
-            t.push(cyc.time_s[k + 1], cyc.speed_mps[k + 1], &out, dt);
+        acc.add::<FULL>(&out, v, vs[k + 1], dt, band, phase);
+        if FULL {
+            if let Some(t) = trace.as_mut() {
+                t.push(ts[k + 1], vs[k + 1], &out, dt);
+            }
         }
         v = out.v_next;
     }
@@ -86,12 +96,27 @@ pub fn simulate(
     let (lhv, density) = veh.powertrain.fuel_properties();
     let result = acc.finish(
         &cyc.name,
-        cyc.time_s[n - 1] - cyc.time_s[0],
+        ts[n - 1] - ts[0],
+        cyc.distance_m(),
         &names,
         veh.powertrain.n_gears(),
         density,
         lhv,
         veh.co2_per_kg_fuel,
+        FULL,
     );
     Ok((result, trace))
+}
+
+/// The error of a step that ended in a non-finite state (speed, engine speed, fuel); kept out of
+/// the loop so that the step's output stays in registers.
+#[cold]
+#[inline(never)]
+fn non_finite(cyc: &SampledCycle, k: usize, [v, w, fuel]: [f64; 3]) -> Error {
+    Error::Simulation {
+        cycle: cyc.name.clone(),
+        step: k,
+        time_s: cyc.time_s[k],
+        reason: format!("non-finite state (speed {v}, engine speed {w}, fuel {fuel})"),
+    }
 }

@@ -11,7 +11,8 @@ use crate::units::{L_PER_GAL, M_PER_MILE};
 pub const MAX_GEARS: usize = 12;
 
 /// Energy flows over a cycle (J). `engine_work_j` equals the sum of the others up to the
-/// integration error (the energy balance).
+/// integration error (the energy balance). Booked only when asked for
+/// ([`crate::sim::SimOptions::energy_balance`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct EnergyBalance {
     /// Engine brake work, net (positive minus motoring).
@@ -59,6 +60,7 @@ impl EnergyBalance {
     #[inline]
     fn add(&mut self, o: &StepOut) {
         self.engine_work_j += o.engine_work_j;
+        let o = &o.energy;
         self.accessory_j += o.accessory_j;
         self.engine_inertia_j += o.engine_inertia_j;
         self.converter_loss_j += o.converter_loss_j;
@@ -120,8 +122,8 @@ pub struct CycleResult {
     pub co2_g_per_mi: f64,
     /// Per-phase fuel and distance.
     pub phases: Vec<PhaseResult>,
-    /// Energy flows.
-    pub energy: EnergyBalance,
+    /// Energy flows, when asked for (`None` otherwise).
+    pub energy: Option<EnergyBalance>,
     /// Average engine efficiency: positive brake work over the fuel energy burned.
     pub engine_efficiency: f64,
     /// Shift events.
@@ -151,7 +153,6 @@ pub struct Accumulator {
     pub(crate) positive_engine_work_j: f64,
     pub(crate) fuel_kg: f64,
     pub(crate) distance_m: f64,
-    pub(crate) trace_distance_m: f64,
     pub(crate) phase_fuel_kg: Vec<f64>,
     pub(crate) phase_distance_m: Vec<f64>,
     pub(crate) shifts: ShiftCounts,
@@ -174,7 +175,6 @@ impl Accumulator {
             positive_engine_work_j: 0.0,
             fuel_kg: 0.0,
             distance_m: 0.0,
-            trace_distance_m: 0.0,
             phase_fuel_kg: vec![0.0; n_phases.max(1)],
             phase_distance_m: vec![0.0; n_phases.max(1)],
             shifts: ShiftCounts::default(),
@@ -190,28 +190,27 @@ impl Accumulator {
         }
     }
 
-    /// Adds one step: `v` the speed at its start, `trace_v` and `trace_v_next` the trace's speeds
-    /// at its start and end, `band` the miss tolerance (m/s), `phase` the phase index.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    pub fn add(
+    /// Adds one step: `v` the speed at its start, `trace_v_next` the trace's speed at its end,
+    /// `band` the miss tolerance (m/s), `phase` the phase index; with `ENERGY`, its energy flows.
+    #[inline(always)]
+    pub fn add<const ENERGY: bool>(
         &mut self,
         o: &StepOut,
         v: f64,
-        trace_v: f64,
         trace_v_next: f64,
         dt: f64,
         band: f64,
         phase: usize,
     ) {
-        self.energy.add(o);
+        if ENERGY {
+            self.energy.add(o);
+        }
         if o.engine_work_j > 0.0 {
             self.positive_engine_work_j += o.engine_work_j;
         }
         let d = 0.5 * (v + o.v_next) * dt;
         self.fuel_kg += o.fuel_kg;
         self.distance_m += d;
-        self.trace_distance_m += 0.5 * (trace_v + trace_v_next) * dt;
         let p = phase.min(self.phase_fuel_kg.len() - 1);
         self.phase_fuel_kg[p] += o.fuel_kg;
         self.phase_distance_m[p] += d;
@@ -249,18 +248,21 @@ impl Accumulator {
         }
     }
 
-    /// Final figures. `density` (kg/m³) and `co2_per_kg` (kg CO2 per kg fuel) come from the fuel;
-    /// `lhv` (J/kg) for the engine efficiency.
+    /// Final figures. `trace_distance_m` is the trace's own distance; `density` (kg/m³) and
+    /// `co2_per_kg` (kg CO2 per kg fuel) come from the fuel; `lhv` (J/kg) for the engine efficiency;
+    /// `energy` tells whether the energy flows were booked.
     #[allow(clippy::too_many_arguments)]
     pub fn finish(
         &self,
         cycle: &str,
         duration_s: f64,
+        trace_distance_m: f64,
         phase_names: &[String],
         n_gears: usize,
         density: f64,
         lhv: f64,
         co2_per_kg: f64,
+        energy: bool,
     ) -> CycleResult {
         let fuel_l = self.fuel_kg / density * 1000.0;
         let km = self.distance_m / 1000.0;
@@ -284,7 +286,7 @@ impl Accumulator {
             cycle: cycle.to_string(),
             duration_s,
             distance_m: self.distance_m,
-            trace_distance_m: self.trace_distance_m,
+            trace_distance_m,
             fuel_kg: self.fuel_kg,
             fuel_l,
             l_per_100km: if km > 0.0 {
@@ -300,7 +302,7 @@ impl Accumulator {
                 f64::NAN
             },
             phases,
-            energy: self.energy,
+            energy: energy.then_some(self.energy),
             engine_efficiency: if self.fuel_kg > 0.0 {
                 self.positive_engine_work_j / (self.fuel_kg * lhv)
             } else {

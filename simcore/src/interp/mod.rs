@@ -3,7 +3,12 @@
 //! Axes are strictly increasing `Vec<f64>`; look-ups clamp to the axis ends (no extrapolation), so a
 //! query outside the table returns the edge value. An evenly spaced axis is located in O(1); an
 //! uneven one through a bucket index built once (one bucket per smallest cell), then at most a
-//! step or two of forward scan.
+//! step or two of forward scan. The components describe themselves with these tables; the time-step
+//! loop reads the evenly spaced copies of `uniform`, resampled from them when a vehicle is built.
+
+mod uniform;
+
+pub use uniform::{Grid, GridCurves, GridTable2};
 
 use crate::error::{Error, Result};
 
