@@ -6,8 +6,8 @@
 //! Equation and table numbers in doc comments refer to that report.
 //!
 //! # Layout
-//! - [`units`], [`interp`], [`error`]: SI conversions at the edges, tables built once per vehicle,
-//!   the crate's error type.
+//! - [`units`], [`interp`], [`num`], [`error`]: SI conversions at the edges, tables built once per
+//!   vehicle, NaN-free comparisons for the time-step loop, the crate's error type.
 //! - [`cycle`]: drive cycles (built-in EPA cycles and user files), resampled to the fixed step.
 //! - [`components`]: plant models (engine and map generator, torque converter, gearboxes and their
 //!   loss rules, final drive, wheel, chassis, accessories).
@@ -28,6 +28,7 @@ pub mod cycle;
 pub mod error;
 pub mod interp;
 pub mod job;
+pub mod num;
 pub mod powertrain;
 pub mod procedures;
 pub mod sim;

@@ -8,6 +8,7 @@
 use crate::components::engine_map::EngineMap;
 use crate::error::{Error, Result};
 use crate::interp::{GridCurves, GridTable2, Table1, Table2};
+use crate::num;
 use crate::units::rpm_to_radps;
 
 /// Turbo-lag parameters: the torque above the naturally aspirated line builds up as a first-order
@@ -184,7 +185,7 @@ impl Engine {
         Curves {
             w,
             wot,
-            na: na.min(wot),
+            na: num::min(na, wot),
             ctt,
             cell,
             frac,

@@ -10,7 +10,8 @@ use crate::components::gearbox_loss::{
     CvtLossModel, LayshaftLossParams,
 };
 use crate::error::{Error, Result};
-use crate::interp::{GridTable2, Table3};
+use crate::interp::{GridCurves, GridTable2, Table1, Table2, Table3};
+use crate::num;
 
 /// Transmission technology.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -90,16 +91,91 @@ const MAX_CELLS: usize = 512;
 
 #[derive(Debug, Clone)]
 enum Loss {
-    /// One table per gear (first gear first), over even grids of input speed and torque.
-    Geared(Vec<GridTable2>),
+    /// One loss per gear (first gear first).
+    Geared(Vec<GearLoss>),
     Cvt(Box<CvtLossModel>),
 }
 
-/// Resamples each gear's loss table on even grids (exactly: the tables' nodes share a step).
-fn on_grids(t: &Table3) -> Result<Vec<GridTable2>> {
-    (0..t.layers())
-        .map(|k| GridTable2::resample("gearbox loss", t.layer(k), None, (MAX_CELLS, MAX_CELLS)))
-        .collect()
+/// The loss table of one gear, read in the time-step loop.
+#[derive(Debug, Clone)]
+enum GearLoss {
+    /// A table that is, at every speed node, a drag plus a share of `|T_in|` (the automatic rule
+    /// with hot oil): `a(ω) + b(ω)·min(|T_in|, T_max)` with `a`, `b` linear in speed between the
+    /// nodes, which is the bilinear table itself.
+    Linear {
+        /// `a` and `b` over an even speed grid.
+        ab: GridCurves<2>,
+        /// End of the torque axis (the table is clamped beyond).
+        t_max: f64,
+    },
+    /// Any other table, on even grids of input speed and torque.
+    Table(GridTable2),
+}
+
+impl GearLoss {
+    /// The form of `t` read fastest: [`GearLoss::Linear`] when every node lies on its speed's line
+    /// (to 1e-12 relative), otherwise the table on even grids (exactly: the nodes share a step).
+    fn new(t: &Table2) -> Result<Self> {
+        let (ws, ts, z) = (t.x_axis().points(), t.y_axis().points(), t.values());
+        let t_max = t.y_axis().last();
+        let zero = ts.iter().position(|&x| x == 0.0);
+        let symmetric = (t.y_axis().first() + t_max).abs() <= 1e-12 * t_max;
+        if let (Some(j0), true) = (zero, symmetric) {
+            let nt = ts.len();
+            let ab: Vec<[f64; 2]> = (0..ws.len())
+                .map(|i| {
+                    let a = z[i * nt + j0];
+                    [a, (z[i * nt + nt - 1] - a) / t_max]
+                })
+                .collect();
+            let linear = (0..ws.len()).all(|i| {
+                let [a, b] = ab[i];
+                (0..nt).all(|j| {
+                    let (zij, line) = (z[i * nt + j], a + b * ts[j].abs());
+                    (zij - line).abs() <= 1e-12 * zij.abs().max(1.0)
+                })
+            });
+            if linear {
+                let a = Table1::new(
+                    "gearbox drag",
+                    ws.to_vec(),
+                    ab.iter().map(|v| v[0]).collect(),
+                )?;
+                let b = Table1::new(
+                    "gearbox share",
+                    ws.to_vec(),
+                    ab.iter().map(|v| v[1]).collect(),
+                )?;
+                return Ok(GearLoss::Linear {
+                    ab: GridCurves::resample("gearbox loss", [&a, &b], MAX_CELLS)?,
+                    t_max,
+                });
+            }
+        }
+        Ok(GearLoss::Table(GridTable2::resample(
+            "gearbox loss",
+            t,
+            None,
+            (MAX_CELLS, MAX_CELLS),
+        )?))
+    }
+
+    /// Loss torque (N·m) at input speed `w` (≥ 0) and input torque `t`.
+    #[inline(always)]
+    fn at(&self, w: f64, t: f64) -> f64 {
+        match self {
+            GearLoss::Linear { ab, t_max } => {
+                let [a, b] = ab.at(w);
+                a + b * num::min(t.abs(), *t_max)
+            }
+            GearLoss::Table(z) => z.at(w, t),
+        }
+    }
+}
+
+/// Each gear's loss table in the form read fastest.
+fn on_grids(t: &Table3) -> Result<Vec<GearLoss>> {
+    (0..t.layers()).map(|k| GearLoss::new(t.layer(k))).collect()
 }
 
 /// The gearbox plant.
@@ -234,5 +310,68 @@ impl Gearbox {
         // Blend to zero at standstill so a stopped vehicle is not pushed backwards (as the final
         // drive's blending block does, Eq 72).
         l * (w_in.abs() / 1.0).min(1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{GearLoss, Gearbox, GearboxKind};
+    use crate::components::gearbox_loss::{
+        automatic_loss_table, automatic_loss_table_with, dct_loss_table_with, AuLevel,
+        AuLossParams, LayshaftLossParams,
+    };
+    use crate::interp::Table3;
+
+    const R6: [f64; 6] = [4.074, 2.4867, 1.6241, 1.135, 0.8487, 0.679];
+
+    /// The largest difference between the plant's loss and the table it came from, over a dense set
+    /// of points inside and outside the table, relative to the largest loss.
+    fn worst(t: &Table3, loss: &[GearLoss]) -> f64 {
+        let mut worst: f64 = 0.0;
+        let mut scale: f64 = 0.0;
+        for (k, l) in loss.iter().enumerate() {
+            for a in 0..=160 {
+                for b in 0..=240 {
+                    let w = a as f64 * 5.0;
+                    let tq = -700.0 + b as f64 * 5.833;
+                    let want = t.at(k, w, tq);
+                    scale = scale.max(want.abs());
+                    worst = worst.max((l.at(w, tq) - want).abs());
+                }
+            }
+        }
+        worst / scale
+    }
+
+    #[test]
+    fn hot_automatic_tables_are_read_as_lines_and_others_as_tables_without_changing_them() {
+        let au = automatic_loss_table(&R6, AuLevel::Au, 300.0).unwrap();
+        let loss = super::on_grids(&au).unwrap();
+        assert!(loss.iter().all(|l| matches!(l, GearLoss::Linear { .. })));
+        assert!(worst(&au, &loss) < 1e-12);
+        let mut cold = AuLossParams::new(AuLevel::Au, 300.0);
+        cold.oil_temp_c = 38.0;
+        let cold = automatic_loss_table_with(&R6, &cold).unwrap();
+        let loss = super::on_grids(&cold).unwrap();
+        assert!(loss.iter().all(|l| matches!(l, GearLoss::Table(_))));
+        assert!(worst(&cold, &loss) < 1e-12);
+        let dct = dct_loss_table_with(&R6, &LayshaftLossParams::new(0.995, 300.0)).unwrap();
+        let loss = super::on_grids(&dct).unwrap();
+        assert!(worst(&dct, &loss) < 1e-12);
+    }
+
+    #[test]
+    fn loss_blends_to_zero_at_standstill() {
+        let g = Gearbox::new(
+            "6AU",
+            GearboxKind::Automatic(AuLevel::Au),
+            R6.to_vec(),
+            300.0,
+            3.3,
+        )
+        .unwrap();
+        assert_eq!(g.loss_torque(2, 0.0, 0.0, 100.0), 0.0);
+        let full = g.loss_torque(2, 0.0, 100.0, 100.0);
+        assert!((g.loss_torque(2, 0.0, 0.5, 100.0) / full - 0.5).abs() < 0.05);
     }
 }

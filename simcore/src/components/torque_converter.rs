@@ -16,6 +16,7 @@
 
 use crate::error::Result;
 use crate::interp::{GridCurves, Table1};
+use crate::num;
 use crate::units::rpm_to_radps;
 
 /// Which family of characteristic curves (report Figure 153 for light duty, Figure 154 for HDPUV).
@@ -47,6 +48,8 @@ pub struct TorqueConverter {
     /// Capacity factor `ω_impeller / sqrt(T_impeller)` ((rad/s)/sqrt(N·m)) and torque ratio
     /// `T_turbine / T_impeller` over speed ratio, on an even grid holding every node of `SR_AXIS`.
     curves: GridCurves<2>,
+    /// Capacity factor at stall (SR 0).
+    cf_stall: f64,
     /// Impeller inertia (kg·m²), added to the engine side.
     pub impeller_inertia_kgm2: f64,
     /// Turbine inertia (kg·m²), added to the gearbox input.
@@ -74,12 +77,14 @@ impl TorqueConverter {
         let cf: Vec<f64> = CF_REL.iter().map(|r| r * cf0).collect();
         let torque_ratio = Table1::new("torque converter torque ratio", SR_AXIS.to_vec(), tr)?;
         let capacity = Table1::new("torque converter capacity factor", SR_AXIS.to_vec(), cf)?;
+        let curves = GridCurves::resample(
+            "torque converter curves",
+            [&capacity, &torque_ratio],
+            MAX_CELLS,
+        )?;
         Ok(Self {
-            curves: GridCurves::resample(
-                "torque converter curves",
-                [&capacity, &torque_ratio],
-                MAX_CELLS,
-            )?,
+            cf_stall: curves.at(0.0)[0],
+            curves,
             impeller_inertia_kgm2: 0.05,
             turbine_inertia_kgm2: 0.03,
         })
@@ -106,7 +111,7 @@ impl TorqueConverter {
             if w_imp <= 1e-6 {
                 return (0.0, 0.0);
             }
-            let [cf, tr] = self.curves.at((w_tur / w_imp).max(0.0));
+            let [cf, tr] = self.curves.at(num::max(w_tur / w_imp, 0.0));
             let t_imp = (w_imp / cf) * (w_imp / cf);
             (t_imp, tr * t_imp)
         } else {
@@ -121,23 +126,33 @@ impl TorqueConverter {
     /// Impeller torque (N·m) and its derivative with respect to impeller speed at fixed turbine
     /// speed, analytically from the piecewise-linear capacity curve (used by the implicit update):
     /// with `T = (ω/CF(SR))²`, `SR = ω_t/ω`: `dT/dω = 2ω/CF² + 2·CF'·ω_t/CF³`; in overrun
-    /// `T = −(ω_t/CF(ω/ω_t))²`: `dT/dω = 2·CF'·ω_t/CF³`.
+    /// `T = −(ω_t/CF(ω/ω_t))²`: `dT/dω = 2·CF'·ω_t/CF³` (written with one division, by `CF`).
     #[inline(always)]
     pub fn impeller_torque_and_slope(&self, w_imp: f64, w_tur: f64) -> (f64, f64) {
         if w_imp >= w_tur {
             if w_imp <= 1e-6 {
                 return (0.0, 0.0);
             }
-            let ([cf, _], [dcf, _]) = self.curves.value_and_slope((w_tur / w_imp).max(0.0));
-            let t = (w_imp / cf) * (w_imp / cf);
-            (
-                t,
-                2.0 * w_imp / (cf * cf) + 2.0 * dcf * w_tur / (cf * cf * cf),
-            )
+            let ([cf, _], [dcf, _]) = self.curves.value_and_slope(num::max(w_tur / w_imp, 0.0));
+            let inv = 1.0 / cf;
+            let q = w_imp * inv;
+            (q * q, 2.0 * inv * (q + dcf * w_tur * inv * inv))
         } else {
-            let ([cf, _], [dcf, _]) = self.curves.value_and_slope((w_imp / w_tur).max(0.0));
-            let t = (w_tur / cf) * (w_tur / cf);
-            (-t, 2.0 * dcf * w_tur / (cf * cf * cf))
+            let ([cf, _], [dcf, _]) = self.curves.value_and_slope(num::max(w_imp / w_tur, 0.0));
+            let inv = 1.0 / cf;
+            let q = w_tur * inv;
+            (-(q * q), 2.0 * dcf * q * inv * inv)
+        }
+    }
+
+    /// Impeller torque (N·m) with the impeller at rest (SR 0 in overrun, the stall capacity).
+    #[inline(always)]
+    fn impeller_torque_at_rest(&self, w_tur: f64) -> f64 {
+        if w_tur > 0.0 {
+            let q = w_tur / self.cf_stall;
+            -(q * q)
+        } else {
+            0.0
         }
     }
 
@@ -147,22 +162,37 @@ impl TorqueConverter {
     /// torque less accessories; `j` the engine-side inertia. Returns the new impeller speed, ≥ 0.
     #[inline]
     pub fn solve_impeller_speed(&self, w0: f64, w_tur: f64, t_net: f64, j: f64, dt: f64) -> f64 {
-        let f = |w: f64| j * (w - w0) / dt - t_net + self.impeller_torque_and_slope(w, w_tur).0;
+        self.solve_impeller_speed_from(w0, w0, w_tur, t_net, j, dt)
+    }
+
+    /// [`Self::solve_impeller_speed`] with the Newton iteration started at `guess` (the speed at the
+    /// start of the step is the natural guess; a known better one saves iterations).
+    pub fn solve_impeller_speed_from(
+        &self,
+        guess: f64,
+        w0: f64,
+        w_tur: f64,
+        t_net: f64,
+        j: f64,
+        dt: f64,
+    ) -> f64 {
+        let j_dt = j / dt;
+        let f = |w: f64| j_dt * (w - w0) - t_net + self.impeller_torque_and_slope(w, w_tur).0;
         // f is increasing in w: bracket the root and refine by Newton steps kept inside the bracket.
         let mut lo = 0.0_f64;
-        let mut hi = (w0 + dt * t_net.abs() / j).max(w_tur).max(w0) + 50.0;
-        if f(lo) >= 0.0 {
+        let mut hi = num::max(num::max(w0 + dt * t_net.abs() / j, w_tur), w0) + 50.0;
+        if -j_dt * w0 - t_net + self.impeller_torque_at_rest(w_tur) >= 0.0 {
             return 0.0;
         }
         // At `hi ≥ w_tur` the impeller torque is ≥ 0, so f(hi) ≥ j·(hi − w0)/dt − t_net: when that
         // bound is ≥ 0 already (always, for the `hi` above) the curve need not be read.
-        while !(hi >= w_tur && j * (hi - w0) / dt - t_net >= 0.0) && f(hi) < 0.0 {
+        while !(hi >= w_tur && j_dt * (hi - w0) - t_net >= 0.0) && f(hi) < 0.0 {
             hi *= 2.0;
         }
-        let mut w = w0.clamp(lo, hi);
+        let mut w = num::clamp(guess, lo, hi);
         for _ in 0..30 {
             let (t_imp, slope) = self.impeller_torque_and_slope(w, w_tur);
-            let fw = j * (w - w0) / dt - t_net + t_imp;
+            let fw = j_dt * (w - w0) - t_net + t_imp;
             if fw.abs() < 1e-9 {
                 break;
             }
@@ -171,8 +201,7 @@ impl TorqueConverter {
             } else {
                 lo = w;
             }
-            let d = j / dt + slope;
-            let mut next = w - fw / d;
+            let mut next = w - fw / (j_dt + slope);
             if !(next > lo && next < hi) {
                 next = 0.5 * (lo + hi);
             }

@@ -213,6 +213,12 @@ impl Table2 {
     #[inline]
     pub fn at_x_located(&self, i: usize, fx: f64, y: f64) -> f64 {
         let (j, fy) = self.y.locate(y);
+        self.at_located(i, fx, j, fy)
+    }
+
+    /// Bilinear value with both coordinates located on this table's axes by [`Axis::locate`].
+    #[inline]
+    pub fn at_located(&self, i: usize, fx: f64, j: usize, fy: f64) -> f64 {
         let ny = self.y.len();
         let z00 = self.z[i * ny + j];
         let z01 = self.z[i * ny + j + 1];

@@ -243,7 +243,19 @@ impl GridTable2 {
             None => Grid::covering(name, table.x_axis(), max_cells.0)?,
         };
         let y = Grid::covering(name, table.y_axis(), max_cells.1)?;
-        Ok(Self::sample(x, y, |a, b| table.at(a, b)))
+        // Locate each grid line on the table's axes once, not each node.
+        let yl: Vec<(usize, f64)> = (0..=y.cells)
+            .map(|j| table.y_axis().locate(y.node(j)))
+            .collect();
+        let ny = y.cells + 2;
+        let mut z = Vec::with_capacity((x.cells + 2) * ny);
+        for i in 0..=x.cells {
+            let (ti, fx) = table.x_axis().locate(x.node(i));
+            z.extend(yl.iter().map(|&(tj, fy)| table.at_located(ti, fx, tj, fy)));
+            z.push(z[z.len() - 1]);
+        }
+        z.extend_from_within(z.len() - ny..);
+        Ok(Self { x, y, ny, z })
     }
 
     /// Samples `f(x, y)` at the nodes of the two grids.

@@ -13,6 +13,7 @@ use crate::control::lockup::LockupRule;
 use crate::control::shift_controller::{ShiftController, ShiftInputs, ShiftState};
 use crate::error::Result;
 use crate::interp::Table1;
+use crate::num;
 use crate::powertrain::coupling::{self, Ctx};
 use crate::powertrain::{Body, Demand, StepEnv, StepOut};
 use crate::units::rpm_to_radps;
@@ -330,11 +331,11 @@ impl Prepared<'_> {
         let t_min = if fuel_cut { cv.ctt } else { 0.0 };
         // Traction control: the engine torque is held to what the tyres can pass to the road.
         let t_traction = self.t_traction_wheel / (k_tot * ETA_ESTIMATE * tr) + t_acc;
-        let t_top = t_avail.min(t_traction).max(t_min);
+        let t_top = num::max(num::min(t_avail, t_traction), t_min);
         let mut t_e = if full {
             t_top
         } else {
-            t_req.clamp(t_min, t_top)
+            num::clamp(t_req, t_min, t_top)
         };
         if t_e > 0.0 {
             t_e *= torque_factor;
@@ -370,7 +371,11 @@ impl Prepared<'_> {
             let j_ts = tc.turbine_inertia_kgm2 + this.gearbox.input_inertia_kgm2;
             if idling {
                 // Report Mode 1 (idle): the converter transmits nothing; the governor holds idle.
-                t_e = (t_acc + j_e * (idle - w_e) / dt).clamp(cv.ctt, t_avail.max(0.0));
+                t_e = num::clamp(
+                    t_acc + j_e * (idle - w_e) / dt,
+                    cv.ctt,
+                    num::max(t_avail, 0.0),
+                );
                 let w_n = w_e + (t_e - t_acc) * dt / j_e;
                 out.engine_work_j = t_e * 0.5 * (w_e + w_n) * dt;
                 if FULL {
@@ -385,8 +390,9 @@ impl Prepared<'_> {
                 if w_n < idle {
                     // Idle governor: raise torque to keep the engine at idle.
                     let hold = j_e * (idle - w_e) / dt + t_acc + tc.coupling_torques(idle, w_t).0;
-                    t_e = t_e.max(hold).min(t_avail.max(0.0));
-                    w_n = tc.solve_impeller_speed(w_e, w_t, t_e - t_acc, j_e, dt);
+                    t_e = num::min(num::max(t_e, hold), num::max(t_avail, 0.0));
+                    // Unless the engine cannot make the hold torque, the solution is idle.
+                    w_n = tc.solve_impeller_speed_from(idle, w_e, w_t, t_e - t_acc, j_e, dt);
                 }
                 coupling::converter::<FULL>(
                     tc,

@@ -11,6 +11,7 @@
 use crate::components::final_drive::FinalDrive;
 use crate::components::gearbox::Gearbox;
 use crate::components::torque_converter::TorqueConverter;
+use crate::num;
 use crate::powertrain::StepOut;
 
 /// Quantities of the step shared by the three solvers.
@@ -55,7 +56,7 @@ impl Ctx {
     #[inline]
     fn brake_for(&self, f_drive: f64) -> f64 {
         if self.braking {
-            (f_drive - self.f_dem).clamp(0.0, self.f_brake_max)
+            num::clamp(f_drive - self.f_dem, 0.0, self.f_brake_max)
         } else {
             0.0
         }

@@ -55,18 +55,18 @@ fn run<const FULL: bool>(
     let band = veh.driver.miss_band_mps;
     let la = cyc.look_ahead(veh.driver.lookahead_s);
     let mut v = vs.first().copied().unwrap_or(0.0);
-    let mut phase = 0;
     let mut next_phase_change = 0;
-    for k in 0..n.saturating_sub(1) {
-        let dt = ts[k + 1] - ts[k];
-        let a = veh
-            .driver
-            .desired_acceleration(&mut drv, v, vs[k], cyc.speed_ahead_by(k, &la), dt);
-        let env = StepEnv {
+    let steps = ts.windows(2).zip(vs.windows(2)).zip(gs).enumerate();
+    for (k, ((t, trace_v), &grade)) in steps {
+        let dt = t[1] - t[0];
+        let a = veh.driver.desired_acceleration(
+            &mut drv,
             v,
-            grade: gs[k],
+            trace_v[0],
+            cyc.speed_ahead_by(k, &la),
             dt,
-        };
+        );
+        let env = StepEnv { v, grade, dt };
         let out = pt.step::<FULL>(&mut st, Demand::Acceleration(a), &env);
         if !(out.v_next.is_finite()
             && out.fuel_kg.is_finite()
@@ -80,14 +80,14 @@ fn run<const FULL: bool>(
         }
         if k == next_phase_change {
             if let Some(p) = cyc.phase_index_of_step(k) {
-                phase = p;
+                acc.set_phase(p);
             }
             next_phase_change = cyc.next_phase_change(k);
         }
-        acc.add::<FULL>(&out, v, vs[k + 1], dt, band, phase);
+        acc.add::<FULL>(&out, v, trace_v[1], dt, band);
         if FULL {
-            if let Some(t) = trace.as_mut() {
-                t.push(ts[k + 1], vs[k + 1], &out, dt);
+            if let Some(tr) = trace.as_mut() {
+                tr.push(t[1], trace_v[1], &out, dt);
             }
         }
         v = out.v_next;

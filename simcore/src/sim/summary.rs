@@ -155,6 +155,10 @@ pub struct Accumulator {
     pub(crate) distance_m: f64,
     pub(crate) phase_fuel_kg: Vec<f64>,
     pub(crate) phase_distance_m: Vec<f64>,
+    /// Phase the steps are booked to now, and its fuel and distance not yet in the vectors above.
+    pub(crate) phase: usize,
+    pub(crate) phase_now_fuel_kg: f64,
+    pub(crate) phase_now_distance_m: f64,
     pub(crate) shifts: ShiftCounts,
     pub(crate) gear_s: [f64; MAX_GEARS],
     pub(crate) moving_s: f64,
@@ -177,6 +181,9 @@ impl Accumulator {
             distance_m: 0.0,
             phase_fuel_kg: vec![0.0; n_phases.max(1)],
             phase_distance_m: vec![0.0; n_phases.max(1)],
+            phase: 0,
+            phase_now_fuel_kg: 0.0,
+            phase_now_distance_m: 0.0,
             shifts: ShiftCounts::default(),
             gear_s: [0.0; MAX_GEARS],
             moving_s: 0.0,
@@ -190,8 +197,26 @@ impl Accumulator {
         }
     }
 
-    /// Adds one step: `v` the speed at its start, `trace_v_next` the trace's speed at its end,
-    /// `band` the miss tolerance (m/s), `phase` the phase index; with `ENERGY`, its energy flows.
+    /// Books the following steps to phase `phase` (index into the cycle's phases; past the last
+    /// means the last).
+    pub fn set_phase(&mut self, phase: usize) {
+        let p = phase.min(self.phase_fuel_kg.len() - 1);
+        if p != self.phase {
+            self.flush_phase();
+            self.phase = p;
+        }
+    }
+
+    fn flush_phase(&mut self) {
+        self.phase_fuel_kg[self.phase] += self.phase_now_fuel_kg;
+        self.phase_distance_m[self.phase] += self.phase_now_distance_m;
+        self.phase_now_fuel_kg = 0.0;
+        self.phase_now_distance_m = 0.0;
+    }
+
+    /// Adds one step, to the phase of [`Self::set_phase`]: `v` the speed at its start,
+    /// `trace_v_next` the trace's speed at its end, `band` the miss tolerance (m/s); with `ENERGY`,
+    /// its energy flows.
     #[inline(always)]
     pub fn add<const ENERGY: bool>(
         &mut self,
@@ -200,7 +225,6 @@ impl Accumulator {
         trace_v_next: f64,
         dt: f64,
         band: f64,
-        phase: usize,
     ) {
         if ENERGY {
             self.energy.add(o);
@@ -211,9 +235,8 @@ impl Accumulator {
         let d = 0.5 * (v + o.v_next) * dt;
         self.fuel_kg += o.fuel_kg;
         self.distance_m += d;
-        let p = phase.min(self.phase_fuel_kg.len() - 1);
-        self.phase_fuel_kg[p] += o.fuel_kg;
-        self.phase_distance_m[p] += d;
+        self.phase_now_fuel_kg += o.fuel_kg;
+        self.phase_now_distance_m += d;
         if o.shift_started {
             self.shifts.total += 1;
             if o.upshift {
@@ -253,7 +276,7 @@ impl Accumulator {
     /// `energy` tells whether the energy flows were booked.
     #[allow(clippy::too_many_arguments)]
     pub fn finish(
-        &self,
+        &mut self,
         cycle: &str,
         duration_s: f64,
         trace_distance_m: f64,
@@ -264,6 +287,7 @@ impl Accumulator {
         co2_per_kg: f64,
         energy: bool,
     ) -> CycleResult {
+        self.flush_phase();
         let fuel_l = self.fuel_kg / density * 1000.0;
         let km = self.distance_m / 1000.0;
         let mi = self.distance_m / M_PER_MILE;

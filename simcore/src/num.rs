@@ -1,0 +1,62 @@
+//! Comparisons for the time-step loop. `f64::max` and `f64::min` return the other operand when one
+//! is NaN, and `f64::clamp` checks its bounds; on x86-64 that costs a few instructions per call for
+//! operands not known at compile time. The loop has no NaN to handle (a step ending in a non-finite
+//! state is refused), so these plain comparisons, one `maxsd` or `minsd` each, give the same values.
+//! With a NaN operand they return the second operand (`max`, `min`) or a bound (`clamp`).
+
+/// The larger of `a` and `b`.
+#[inline(always)]
+pub fn max(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The smaller of `a` and `b`.
+#[inline(always)]
+pub fn min(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `x` held to `[lo, hi]` (`hi` when `lo > hi`, where `f64::clamp` would panic).
+#[inline(always)]
+pub fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    min(max(x, lo), hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{clamp, max, min};
+
+    #[test]
+    fn agree_with_the_standard_library_without_nan() {
+        let xs = [
+            -3.5,
+            -1.0,
+            -0.25,
+            0.0,
+            0.5,
+            2.0,
+            7.25,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for &a in &xs {
+            for &b in &xs {
+                assert_eq!(max(a, b), a.max(b));
+                assert_eq!(min(a, b), a.min(b));
+                for &c in &xs {
+                    if b <= c {
+                        assert_eq!(clamp(a, b, c), a.clamp(b, c));
+                    }
+                }
+            }
+        }
+    }
+}
