@@ -298,9 +298,10 @@ impl Engine {
         if c.w < self.starting_speed_radps {
             return 0.0;
         }
-        let table = match (&self.deac_fuel, deac) {
-            (Some(d), true) => d,
-            _ => &self.fuel,
+        let table = if deac {
+            self.deac_fuel.as_ref().unwrap_or(&self.fuel)
+        } else {
+            &self.fuel
         };
         if t >= self.min_map_torque_nm {
             return table.at_x_located(c.cell, c.frac, t);

@@ -327,11 +327,10 @@ impl SampledCycle {
     #[inline]
     pub fn speed_ahead_by(&self, k: usize, la: &LookAhead) -> f64 {
         let i = k + la.steps;
-        if i + 2 < self.speed_mps.len() {
-            let v = &self.speed_mps;
-            v[i] + la.frac * (v[i + 1] - v[i])
-        } else {
-            self.speed_ahead(k, la.seconds)
+        // `i + 2 < len`: the two samples and one more, so the last interval takes the general path.
+        match self.speed_mps.get(i..i + 3) {
+            Some(v) => v[0] + la.frac * (v[1] - v[0]),
+            None => self.speed_ahead(k, la.seconds),
         }
     }
 
