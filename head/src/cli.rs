@@ -171,6 +171,9 @@ struct TuningArgs {
     /// Attempts before a job whose leases keep expiring fails.
     #[arg(long, default_value_t = 4)]
     max_attempts: u32,
+    /// A job held longer than this is dispatched again even if its worker is alive (s).
+    #[arg(long, default_value_t = 600.0)]
+    job_timeout_s: f64,
     /// Simulation step (s).
     #[arg(long, default_value_t = 0.1)]
     step: f64,
@@ -183,6 +186,7 @@ impl TuningArgs {
             heartbeat_s: self.heartbeat_s,
             reconnect_grace_s: self.reconnect_grace_s,
             max_attempts: self.max_attempts,
+            job_timeout_s: self.job_timeout_s,
             step_s: self.step,
         }
     }

@@ -24,6 +24,8 @@ pub struct Tuning {
     pub reconnect_grace_s: f64,
     /// Attempts before a job fails.
     pub max_attempts: u32,
+    /// Job timeout (s).
+    pub job_timeout_s: f64,
     /// Simulation step (s).
     pub step_s: f64,
 }
@@ -45,6 +47,7 @@ impl Tuning {
             anyhow::bail!("--heartbeat-s must be at most half of --lease-ttl-s");
         }
         o.reconnect_grace = secs("reconnect-grace-s", self.reconnect_grace_s)?;
+        o.job_timeout = secs("job-timeout-s", self.job_timeout_s)?;
         if !(1..=100).contains(&self.max_attempts) {
             anyhow::bail!("--max-attempts: must be 1-100");
         }

@@ -81,9 +81,11 @@ type Done = (u64, u32, Result<JobResult, String>);
 
 struct State {
     queued: VecDeque<Job>,
-    running: BTreeMap<u64, Job>,
+    /// Keyed by (job, attempt): the head may lease a job again to the same worker (after an
+    /// expiry) while the first attempt still runs.
+    running: BTreeMap<(u64, u32), Job>,
     /// Finished, not yet acknowledged: the lease and the message to resend.
-    outbox: BTreeMap<u64, (HeldLease, WorkerMessage)>,
+    outbox: BTreeMap<(u64, u32), (HeldLease, WorkerMessage)>,
     draining_since: Option<Instant>,
     done_tx: mpsc::UnboundedSender<Done>,
     done_rx: mpsc::UnboundedReceiver<Done>,
@@ -315,7 +317,7 @@ async fn on_head(
                             attempt: j.attempt,
                             lease_token: j.lease_token,
                         };
-                        st.outbox.insert(j.job_id, (h, m.clone()));
+                        st.outbox.insert((j.job_id, j.attempt), (h, m.clone()));
                         let _ = tx.send(m).await;
                     }
                 }
@@ -338,17 +340,11 @@ async fn on_head(
                 outcome = a.outcome,
                 "acknowledged"
             );
-            if st
-                .outbox
-                .get(&a.job_id)
-                .is_some_and(|(h, _)| h.attempt == a.attempt)
-            {
-                st.outbox.remove(&a.job_id);
-            }
+            st.outbox.remove(&(a.job_id, a.attempt));
         }
         head_message::Body::Reject(r) => {
             tracing::warn!(job = r.job_id, reason = %r.reason, "the head rejected a message about this job");
-            st.outbox.remove(&r.job_id);
+            st.outbox.retain(|k, _| k.0 != r.job_id);
             st.queued.retain(|j| j.id != r.job_id);
         }
         head_message::Body::Drain(d) => {
@@ -393,7 +389,7 @@ fn start_jobs(st: &mut State, opts: &WorkerOptions) {
         };
         let runner = opts.runner.clone();
         let done = st.done_tx.clone();
-        st.running.insert(job.id, job);
+        st.running.insert((job.id, job.attempt), job);
         st.pool.spawn(move || {
             let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| runner.run(&spec, a)))
                 .unwrap_or_else(|_| Err("the simulation panicked".into()));
@@ -404,7 +400,7 @@ fn start_jobs(st: &mut State, opts: &WorkerOptions) {
 
 /// A job finished: its message goes to the outbox (and to the head when connected).
 fn finish(st: &mut State, (id, attempt, r): Done, tx: Option<&mpsc::Sender<WorkerMessage>>) {
-    let Some(job) = st.running.remove(&id) else {
+    let Some(job) = st.running.remove(&(id, attempt)) else {
         return;
     };
     let m = match r {
@@ -434,7 +430,7 @@ fn finish(st: &mut State, (id, attempt, r): Done, tx: Option<&mpsc::Sender<Worke
     if let Some(tx) = tx {
         let _ = tx.try_send(m.clone());
     }
-    st.outbox.insert(id, (job.held(), m));
+    st.outbox.insert((id, attempt), (job.held(), m));
 }
 
 type Signal = Box<dyn SignalRecv>;

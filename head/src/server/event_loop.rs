@@ -339,7 +339,10 @@ impl EventLoop {
                         .verify(&h.lease_token, h.job_id, h.attempt, &worker)
                         .is_ok()
                 });
-                match ok.map(|j| run.sched.reattach(session, &worker, j, h.attempt)) {
+                match ok.map(|j| {
+                    run.sched
+                        .reattach(session, &worker, j, h.attempt, Instant::now())
+                }) {
                     Some(Reattach::Attached) => attached += 1,
                     _ => dropped.push(h.job_id),
                 }
@@ -561,13 +564,16 @@ impl EventLoop {
         if run.holding(now) {
             return;
         }
-        for e in run.sched.expire(now, self.opts.lease_ttl) {
+        for e in run
+            .sched
+            .expire(now, self.opts.lease_ttl, self.opts.job_timeout)
+        {
             let key = run
                 .study
                 .key(&run.study.variants[e.job as usize])
                 .to_string();
             tracing::warn!(job = e.job, %key, worker = %e.lease.worker, attempt = e.lease.attempt,
-                gave_up = e.gave_up, "lease expired");
+                gave_up = e.gave_up, timed_out = e.timed_out, "lease expired");
             if e.gave_up {
                 if let Some(reason) = run.sched.failures().last().map(|f| f.1.clone()) {
                     let item = FailureItem {

@@ -45,6 +45,9 @@ pub struct HeadOptions {
     pub heartbeat: Duration,
     /// Attempts before a job whose leases keep expiring fails (4).
     pub max_attempts: u32,
+    /// A lease held this long expires even if its worker is alive (a hung job; jobs take
+    /// milliseconds to seconds).
+    pub job_timeout: Duration,
     /// Simulation step of the jobs (s).
     pub step_s: f64,
     /// A resumed run waits this long for workers to re-attach before dispatching.
@@ -64,6 +67,7 @@ impl HeadOptions {
             lease_ttl: Duration::from_secs(30),
             heartbeat: Duration::from_secs(5),
             max_attempts: 4,
+            job_timeout: Duration::from_secs(600),
             step_s: 0.1,
             reconnect_grace: Duration::from_secs(10),
             drain_wait: Duration::from_secs(10),

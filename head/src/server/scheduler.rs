@@ -43,6 +43,8 @@ pub struct Lease {
     pub worker: String,
     /// The attempt.
     pub attempt: u32,
+    /// When it was leased (or re-attached).
+    pub since: Instant,
 }
 
 /// A lease that expired.
@@ -54,6 +56,8 @@ pub struct Expired {
     pub lease: Lease,
     /// True when that was the last attempt allowed (the job failed).
     pub gave_up: bool,
+    /// True when the job ran past the job timeout (its worker was still heard from).
+    pub timed_out: bool,
 }
 
 /// What became of a held lease a worker presented on reconnecting.
@@ -231,6 +235,7 @@ impl Scheduler {
                     session,
                     worker: worker.to_string(),
                     attempt,
+                    since: now,
                 },
             );
             out.push((i, attempt));
@@ -241,7 +246,14 @@ impl Scheduler {
     /// A reconnecting worker presents a lease it still holds (its token already verified): it is
     /// re-attached to the new session when the job is still the worker's to finish, or ready and
     /// unleased (after a head restart nothing is leased).
-    pub fn reattach(&mut self, session: u64, worker: &str, job: u32, attempt: u32) -> Reattach {
+    pub fn reattach(
+        &mut self,
+        session: u64,
+        worker: &str,
+        job: u32,
+        attempt: u32,
+        now: Instant,
+    ) -> Reattach {
         let Some(st) = self.state.get(job as usize).copied() else {
             return Reattach::Dropped;
         };
@@ -263,6 +275,7 @@ impl Scheduler {
                         session,
                         worker: worker.to_string(),
                         attempt,
+                        since: now,
                     },
                 );
                 Reattach::Attached
@@ -341,23 +354,26 @@ impl Scheduler {
         }
     }
 
-    /// Expires the leases whose session has not been heard from within `ttl` of `now`: the job is
-    /// ready again (first in line), or failed after `max_attempts` attempts.
-    pub fn expire(&mut self, now: Instant, ttl: Duration) -> Vec<Expired> {
-        let late: Vec<u32> = self
+    /// Expires the leases whose session has not been heard from within `ttl` of `now`, and those
+    /// held longer than `job_timeout` (a job that hangs on a live worker): the job is ready again
+    /// (first in line), or failed after `max_attempts` attempts.
+    pub fn expire(&mut self, now: Instant, ttl: Duration, job_timeout: Duration) -> Vec<Expired> {
+        let late: Vec<(u32, bool)> = self
             .leases
             .iter()
-            .filter(|(_, l)| {
-                self.last_seen
+            .filter_map(|(&j, l)| {
+                let silent = self
+                    .last_seen
                     .get(&l.session)
-                    .is_none_or(|&t| now.saturating_duration_since(t) > ttl)
+                    .is_none_or(|&t| now.saturating_duration_since(t) > ttl);
+                let timed_out = now.saturating_duration_since(l.since) > job_timeout;
+                (silent || timed_out).then_some((j, timed_out && !silent))
             })
-            .map(|(&j, _)| j)
             .collect();
         let mut out = Vec::new();
         let mut late = late;
         late.sort_unstable();
-        for job in late {
+        for (job, timed_out) in late {
             let Some(lease) = self.leases.remove(&job) else {
                 continue;
             };
@@ -366,8 +382,14 @@ impl Scheduler {
             if gave_up {
                 // `fail` expects the job not leased; the state is still Leased here.
                 let reason = format!(
-                    "no result after {} attempts (the last lease, on worker {}, expired)",
-                    self.attempts[job as usize], lease.worker
+                    "no result after {} attempts (the last lease, on worker {}, {})",
+                    self.attempts[job as usize],
+                    lease.worker,
+                    if timed_out {
+                        "ran past the job timeout"
+                    } else {
+                        "expired"
+                    }
                 );
                 self.fail(job, &reason);
             } else {
@@ -378,6 +400,7 @@ impl Scheduler {
                 job,
                 lease,
                 gave_up,
+                timed_out,
             });
         }
         out

@@ -9,6 +9,8 @@ use super::{JobState, Reattach, Scheduler};
 use crate::store::StoredResult;
 use crate::study::{expand, Study};
 
+const DAY: Duration = Duration::from_secs(86_400);
+
 const STUDY: &str = r#"
 name = "small"
 classes = ["midsize"]
@@ -93,9 +95,9 @@ fn an_expired_lease_is_dispatched_again_and_bounded_attempts_end_in_failure() {
     assert_eq!(s.take(1, "w1", 1, t0), vec![(0, 1)]);
     // Heard from within the TTL: nothing expires.
     s.seen(1, t0 + Duration::from_secs(20));
-    assert!(s.expire(t0 + Duration::from_secs(45), ttl).is_empty());
+    assert!(s.expire(t0 + Duration::from_secs(45), ttl, DAY).is_empty());
     // Silent past it: the job is ready again, first in line, attempt 2.
-    let e = s.expire(t0 + Duration::from_secs(51), ttl);
+    let e = s.expire(t0 + Duration::from_secs(51), ttl, DAY);
     assert_eq!((e.len(), e[0].job, e[0].gave_up), (1, 0, false));
     assert_eq!(
         s.take(2, "w2", 1, t0 + Duration::from_secs(52)),
@@ -103,7 +105,7 @@ fn an_expired_lease_is_dispatched_again_and_bounded_attempts_end_in_failure() {
     );
     // The second expiry is the last attempt allowed: failed, dependents blocked, run finishes
     // once the other reference's family is done.
-    let e = s.expire(t0 + Duration::from_secs(200), ttl);
+    let e = s.expire(t0 + Duration::from_secs(200), ttl, DAY);
     assert!(e[0].gave_up);
     assert_eq!(s.state(0), Some(JobState::Failed));
     assert_eq!(s.counts().blocked, 3);
@@ -139,6 +141,7 @@ fn a_resumed_run_skips_stored_jobs_and_reattaches_held_leases() {
         },
     )];
     let mut s = Scheduler::new(&st, &stored, 4);
+    let t0 = Instant::now();
     assert_eq!(s.counts().done, 1);
     // Reference 1 and reference 0's three dependents are ready.
     assert_eq!(s.ready_len(), 4);
@@ -147,16 +150,46 @@ fn a_resumed_run_skips_stored_jobs_and_reattaches_held_leases() {
     let dep = (0..8u32)
         .find(|&j| st.variants[j as usize].reference == Some(0))
         .unwrap();
-    assert_eq!(s.reattach(5, "w9", dep, 1), Reattach::Attached);
-    assert_eq!(s.reattach(5, "w9", 0, 1), Reattach::Dropped);
+    assert_eq!(s.reattach(5, "w9", dep, 1, t0), Reattach::Attached);
+    assert_eq!(s.reattach(5, "w9", 0, 1, t0), Reattach::Dropped);
     let t = Instant::now();
     let got: Vec<u32> = s.take(6, "w6", 10, t).into_iter().map(|x| x.0).collect();
     assert!(!got.contains(&dep) && !got.contains(&0), "{got:?}");
     assert_eq!(got.len(), 3);
     // Another worker cannot re-attach it, and returning it makes it ready without using up an
     // attempt.
-    assert_eq!(s.reattach(7, "w7", dep, 1), Reattach::Dropped);
+    assert_eq!(s.reattach(7, "w7", dep, 1, t0), Reattach::Dropped);
     assert!(!s.returned(dep, "w7", 1));
     assert!(s.returned(dep, "w9", 1));
     assert_eq!(s.take(6, "w6", 10, t), vec![(dep, 2)]);
+}
+
+#[test]
+fn a_job_that_hangs_on_a_live_worker_is_given_up_after_the_job_timeout() {
+    let st = study();
+    let mut s = Scheduler::new(&st, &[], 2);
+    let t0 = Instant::now();
+    let (ttl, timeout) = (Duration::from_secs(30), Duration::from_secs(600));
+    assert_eq!(s.take(1, "w1", 1, t0), vec![(0, 1)]);
+    // The worker keeps sending heartbeats, but the job never ends.
+    for k in 1..=20 {
+        let t = t0 + Duration::from_secs(29 * k);
+        s.seen(1, t);
+        assert!(s.expire(t, ttl, timeout).is_empty(), "at {k}");
+    }
+    let t = t0 + Duration::from_secs(601);
+    s.seen(1, t);
+    let e = s.expire(t, ttl, timeout);
+    assert!(e[0].timed_out && !e[0].gave_up);
+    assert_eq!(s.take(2, "w2", 1, t), vec![(0, 2)]);
+    let t = t + Duration::from_secs(601);
+    s.seen(2, t);
+    let e = s.expire(t, ttl, timeout);
+    assert!(e[0].timed_out && e[0].gave_up);
+    assert!(
+        s.failures()[0].1.contains("job timeout"),
+        "{:?}",
+        s.failures()
+    );
+    assert_eq!(s.counts().blocked, 3);
 }
