@@ -342,9 +342,12 @@ pub fn status(data: &Path) -> Result<String> {
         .iter()
         .filter(|(i, _)| study.variants[*i as usize].reference.is_none())
         .count();
-    let failures = store.failures()?;
+    let (blocked, failures): (Vec<_>, Vec<_>) = store
+        .failures()?
+        .into_iter()
+        .partition(|(_, why)| why.starts_with(crate::server::event_loop::BLOCKED));
     let mut s = format!(
-        "study {} ({:016x}): {} of {} variants stored ({} of {} references), {} quarantined, {} failed in the last run\n",
+        "study {} ({:016x}): {} of {} variants stored ({} of {} references), {} quarantined; in the last run {} failed, {} blocked by a failed reference\n",
         study.name,
         study.hash,
         stored.len(),
@@ -352,9 +355,10 @@ pub fn status(data: &Path) -> Result<String> {
         refs_done,
         study.references(),
         store.quarantined(),
-        failures.len()
+        failures.len(),
+        blocked.len()
     );
-    for (idx, why) in failures.iter().take(20) {
+    for (idx, why) in failures.iter().chain(&blocked).take(40) {
         let key = study
             .variants
             .get(*idx as usize)

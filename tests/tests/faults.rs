@@ -307,9 +307,14 @@ fn a_failing_reference_blocks_its_dependents_and_the_run_ends_with_a_failure_rep
     );
     let (_, status, _) = h.cli(&["status", "--data", &data.display().to_string()]);
     assert!(
-        status.contains("1 failed") && status.contains(failing),
+        status.contains("1 failed, 11 blocked") && status.contains(failing),
         "{status}"
     );
+    let blocked_lines = status
+        .lines()
+        .filter(|l| l.contains(&format!("blocked: its reference {failing} failed")))
+        .count();
+    assert_eq!(blocked_lines, 11, "{status}");
 }
 
 #[test]

@@ -526,7 +526,9 @@ impl EventLoop {
                         .study
                         .key(&run.study.variants[f.job as usize])
                         .to_string();
-                    tracing::warn!(job = f.job, %key, reason = %f.reason, blocked, "job failed");
+                    if !f.reason.starts_with(BLOCKED) {
+                        tracing::warn!(job = f.job, %key, reason = %f.reason, blocked, "job failed");
+                    }
                     if let Some(s) = self.sessions.get(&f.session) {
                         let _ = s.tx.try_send(Ok(msg(head_message::Body::Ack(pb::Ack {
                             job_id: f.job as u64,
@@ -537,6 +539,7 @@ impl EventLoop {
                     }
                 }
                 run.bar.set_position(run.sched.counts().done as u64);
+                run.record_blocked();
                 self.dispatch_all();
             }
         }
@@ -583,10 +586,11 @@ impl EventLoop {
                         session: 0,
                     };
                     // Recorded for `cafesim status`; the job is already failed here.
-                    let _ = run.writer.try_send(WriterCmd::Failure(item));
+                    run.records.push_back(item);
                 }
             }
         }
+        run.record_blocked();
         if self.sessions.is_empty() && !run.sched.finished() {
             let due = self
                 .last_pause_notice
@@ -642,7 +646,39 @@ impl EventLoop {
     }
 }
 
+/// How the reason of a blocked job starts in the store.
+pub const BLOCKED: &str = "blocked: ";
+
 impl Run {
+    /// Records the jobs blocked since the last call in the store (for `cafesim status`), each
+    /// with the reference whose failure blocked it.
+    fn record_blocked(&mut self) {
+        for (job, by) in self.sched.take_blocked() {
+            let key = self
+                .study
+                .key(&self.study.variants[by as usize])
+                .to_string();
+            let item = FailureItem {
+                job,
+                attempt: 0,
+                reason: format!("{BLOCKED}its reference {key} failed"),
+                session: 0,
+            };
+            self.records.push_back(item);
+        }
+        // Sent as the writer has room; what does not fit waits for the next tick.
+        while let Some(item) = self.records.pop_front() {
+            match self.writer.try_send(WriterCmd::Failure(item)) {
+                Ok(()) => {}
+                Err(mpsc::error::TrySendError::Full(WriterCmd::Failure(item))) => {
+                    self.records.push_front(item);
+                    break;
+                }
+                Err(_) => break,
+            }
+        }
+    }
+
     /// The job index of a lease whose token verifies, or `None`.
     fn check_lease(&self, job: u64, attempt: u32, token: &[u8], worker: &str) -> Option<u32> {
         let idx = u32::try_from(job)

@@ -57,6 +57,8 @@ pub struct Run {
     pub(super) quarantined: usize,
     pub(super) stored_now: usize,
     pub(super) step_s: f64,
+    /// Failure records for the store, waiting for room in the writer's queue.
+    pub(super) records: std::collections::VecDeque<super::writer::FailureItem>,
     started: Instant,
     hold_until: Option<Instant>,
 }
@@ -115,6 +117,7 @@ impl Run {
                 quarantined: 0,
                 stored_now: 0,
                 step_s: opts.step_s,
+                records: std::collections::VecDeque::new(),
                 started: Instant::now(),
                 hold_until,
             },
@@ -169,6 +172,17 @@ impl Run {
     /// Closes the writer (waiting for it to finish) and reports.
     pub fn finish(mut self) -> RunReport {
         self.bar.finish_and_clear();
+        // The failure records still waiting go to the writer before it closes.
+        while let Some(item) = self.records.pop_front() {
+            match self.writer.try_send(WriterCmd::Failure(item)) {
+                Ok(()) => {}
+                Err(mpsc::error::TrySendError::Full(WriterCmd::Failure(item))) => {
+                    self.records.push_front(item);
+                    std::thread::sleep(std::time::Duration::from_millis(1));
+                }
+                Err(_) => break,
+            }
+        }
         let (tx, _rx) = mpsc::channel(1);
         drop(std::mem::replace(&mut self.writer, tx));
         if let Some(t) = self.writer_thread.take() {

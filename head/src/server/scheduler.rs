@@ -97,6 +97,8 @@ pub struct Scheduler {
     leases: HashMap<u32, Lease>,
     last_seen: HashMap<u64, Instant>,
     failures: Vec<(u32, String)>,
+    /// Jobs blocked since the last [`Scheduler::take_blocked`], with their failed reference.
+    newly_blocked: Vec<(u32, u32)>,
     counts: Counts,
     max_attempts: u32,
 }
@@ -117,6 +119,7 @@ impl Scheduler {
             leases: HashMap::new(),
             last_seen: HashMap::new(),
             failures: Vec::new(),
+            newly_blocked: Vec::new(),
             counts: Counts {
                 total: n,
                 ..Counts::default()
@@ -333,11 +336,17 @@ impl Scheduler {
             if self.state[d as usize] == JobState::Waiting {
                 self.state[d as usize] = JobState::Blocked;
                 self.counts.blocked += 1;
+                self.newly_blocked.push((d, job));
                 blocked += 1;
                 stack.extend(self.dependents.get(&d).cloned().unwrap_or_default());
             }
         }
         blocked
+    }
+
+    /// The jobs blocked since the last call, each with the failed job that blocked it.
+    pub fn take_blocked(&mut self) -> Vec<(u32, u32)> {
+        std::mem::take(&mut self.newly_blocked)
     }
 
     /// A worker hands a lease back unstarted (drain): the job is ready again, first in line, and
