@@ -360,30 +360,20 @@ impl Store {
 #[cfg(test)]
 mod tests {
     use super::{Commit, Store, StoreError, StoredResult};
-    use simcore::job::JobResult;
+    use simcore::job::{JobKind, JobResult, JobSpec};
 
+    /// A stored result for `key` with engine power `power` (the fake runner's, otherwise).
     fn result(key: &str, power: f64) -> StoredResult {
+        let spec = JobSpec {
+            key: key.into(),
+            kind: JobKind::SizeReference,
+            procedures: vec![],
+            step_s: 0.1,
+        };
         StoredResult {
             result: JobResult {
-                key: key.into(),
-                inherited_from: None,
-                inherited_digest: 0,
                 engine_power_kw: power,
-                engine_mass_kg: 100.0,
-                curb_mass_kg: 1400.0,
-                test_mass_kg: 1536.0,
-                binding: None,
-                ftp_gal_per_100mi: Some(3.0),
-                hwfet_gal_per_100mi: Some(2.0),
-                combined_gal_per_100mi: Some(2.55),
-                ftp_mpg: None,
-                hwfet_mpg: None,
-                combined_mpg: None,
-                us06_mpg: None,
-                combined_co2_g_per_mi: None,
-                cycles: vec![],
-                trace_miss_s: 0.0,
-                simulator: "0.1.0".into(),
+                ..cafesim_worker::runner::fake_result(&spec)
             },
             worker: "w".into(),
             attempt: 1,

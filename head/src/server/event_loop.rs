@@ -400,12 +400,7 @@ impl EventLoop {
                 result,
                 digest,
             } => {
-                let Some(idx) = run.check_lease(job, attempt, &token, &worker) else {
-                    reject(
-                        info,
-                        job,
-                        "lease token does not verify for this worker, job and attempt",
-                    );
+                let Some(idx) = run.lease_or_reject(info, job, attempt, &token) else {
                     return;
                 };
                 let expected = run.study.key(&run.study.variants[idx as usize]).to_string();
@@ -426,15 +421,7 @@ impl EventLoop {
                     session,
                     digest,
                 };
-                run.in_flight += 1;
-                if run
-                    .writer
-                    .send(WriterCmd::Commit(Box::new(item)))
-                    .await
-                    .is_err()
-                {
-                    run.in_flight -= 1;
-                }
+                run.submit(WriterCmd::Commit(Box::new(item))).await;
             }
             Inbound::Failed {
                 job,
@@ -442,12 +429,7 @@ impl EventLoop {
                 token,
                 reason,
             } => {
-                let Some(idx) = run.check_lease(job, attempt, &token, &worker) else {
-                    reject(
-                        info,
-                        job,
-                        "lease token does not verify for this worker, job and attempt",
-                    );
+                let Some(idx) = run.lease_or_reject(info, job, attempt, &token) else {
                     return;
                 };
                 let item = FailureItem {
@@ -456,10 +438,7 @@ impl EventLoop {
                     reason: format!("{reason} (worker {worker}, attempt {attempt})"),
                     session,
                 };
-                run.in_flight += 1;
-                if run.writer.send(WriterCmd::Failure(item)).await.is_err() {
-                    run.in_flight -= 1;
-                }
+                run.submit(WriterCmd::Failure(item)).await;
             }
             Inbound::Drained(returned) => {
                 let mut n = 0;
@@ -677,6 +656,34 @@ impl Run {
                 Err(_) => break,
             }
         }
+    }
+
+    /// Hands a result or failure of a worker to the writer; it counts as in flight until its
+    /// group is flushed.
+    async fn submit(&mut self, cmd: WriterCmd) {
+        if self.writer.send(cmd).await.is_ok() {
+            self.in_flight += 1;
+        }
+    }
+
+    /// The job index of a lease of the session's worker whose token verifies; otherwise the
+    /// worker is told, and `None`.
+    fn lease_or_reject(
+        &self,
+        info: &SessionInfo,
+        job: u64,
+        attempt: u32,
+        token: &[u8],
+    ) -> Option<u32> {
+        let idx = self.check_lease(job, attempt, token, &info.worker);
+        if idx.is_none() {
+            reject(
+                info,
+                job,
+                "lease token does not verify for this worker, job and attempt",
+            );
+        }
+        idx
     }
 
     /// The job index of a lease whose token verifies, or `None`.

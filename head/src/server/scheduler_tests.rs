@@ -3,7 +3,7 @@
 
 use std::time::{Duration, Instant};
 
-use simcore::job::{JobKind, JobResult};
+use simcore::job::{JobKind, JobResult, JobSpec};
 
 use super::{JobState, Reattach, Scheduler};
 use crate::store::StoredResult;
@@ -28,27 +28,17 @@ fn study() -> Study {
     expand("small.toml", STUDY).unwrap()
 }
 
+/// A result for a job of `study` with engine power `power` (the fake runner's, otherwise).
 fn result(study: &Study, job: u32, power: f64) -> JobResult {
-    JobResult {
+    let spec = JobSpec {
         key: study.key(&study.variants[job as usize]).to_string(),
-        inherited_from: None,
-        inherited_digest: 0,
+        kind: JobKind::SizeReference,
+        procedures: vec![],
+        step_s: 0.1,
+    };
+    JobResult {
         engine_power_kw: power,
-        engine_mass_kg: 120.0,
-        curb_mass_kg: 1500.0,
-        test_mass_kg: 1636.0,
-        binding: None,
-        ftp_gal_per_100mi: None,
-        hwfet_gal_per_100mi: None,
-        combined_gal_per_100mi: None,
-        ftp_mpg: None,
-        hwfet_mpg: None,
-        combined_mpg: None,
-        us06_mpg: None,
-        combined_co2_g_per_mi: None,
-        cycles: vec![],
-        trace_miss_s: 0.0,
-        simulator: "test".into(),
+        ..cafesim_worker::runner::fake_result(&spec)
     }
 }
 
