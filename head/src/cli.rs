@@ -17,26 +17,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Simulate one vehicle on a procedure or on a drive trace of your own.
-    Simulate {
-        /// Vehicle file (TOML).
-        vehicle: PathBuf,
-        /// Procedure: epa2cycle, udds, hwfet or us06.
-        #[arg(long, default_value = "epa2cycle")]
-        procedure: String,
-        /// Simulation step (s).
-        #[arg(long, default_value_t = 0.1)]
-        step: f64,
-        /// Drive this trace (CSV: time_s, speed_mps|speed_mph|speed_kmh, optional grade) instead of
-        /// the procedure's cycles.
-        #[arg(long)]
-        trace: Option<PathBuf>,
-        /// Write the time series of every simulated cycle to this CSV file.
-        #[arg(long)]
-        record: Option<PathBuf>,
-        /// Print one JSON object instead of the table.
-        #[arg(long)]
-        json: bool,
-    },
+    Simulate(crate::commands::SimulateArgs),
     /// Run a study: a head and local workers on loopback size the references, simulate every
     /// variant and store each result once; the export is written to DATA/results.csv. A run that
     /// stopped resumes where it was.
@@ -235,21 +216,7 @@ enum CatalogCommand {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Simulate {
-            vehicle,
-            procedure,
-            step,
-            trace,
-            record,
-            json,
-        } => crate::commands::simulate(&crate::commands::SimulateArgs {
-            vehicle,
-            procedure,
-            step,
-            trace,
-            record,
-            json,
-        }),
+        Command::Simulate(args) => crate::commands::simulate(&args),
         Command::Size { vehicle, json } => crate::commands::size(&vehicle, json),
         Command::Plan { study, json } => crate::commands::plan(&study, json),
         Command::Status { data } => crate::commands::status(&data),

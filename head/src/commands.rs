@@ -14,19 +14,25 @@ use simcore::units::{mps_to_mph, M_PER_MILE};
 use simcore::vehicle::{build, Vehicle, VehicleSpec};
 
 /// Arguments of `cafesim simulate`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct SimulateArgs {
-    /// Vehicle file.
+    /// Vehicle file (TOML).
     pub vehicle: PathBuf,
-    /// Procedure name.
+    /// Procedure: epa2cycle, udds, hwfet or us06.
+    #[arg(long, default_value = "epa2cycle")]
     pub procedure: String,
-    /// Step (s).
+    /// Simulation step (s).
+    #[arg(long, default_value_t = 0.1)]
     pub step: f64,
-    /// A user drive trace instead of the procedure.
+    /// Drive this trace (CSV: time_s, speed_mps|speed_mph|speed_kmh, optional grade) instead of
+    /// the procedure's cycles.
+    #[arg(long)]
     pub trace: Option<PathBuf>,
-    /// Where to write the time series.
+    /// Write the time series of every simulated cycle to this CSV file.
+    #[arg(long)]
     pub record: Option<PathBuf>,
-    /// JSON output.
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
     pub json: bool,
 }
 

@@ -108,6 +108,31 @@ impl Drop for Proc {
     }
 }
 
+/// Head arguments for short leases, so expiries happen within a test: 0.25 s heartbeats, a 1.5 s
+/// TTL and a 1.5 s reconnect grace.
+pub const FAST_LEASES: [&str; 6] = [
+    "--lease-ttl-s",
+    "1.5",
+    "--heartbeat-s",
+    "0.25",
+    "--reconnect-grace-s",
+    "1.5",
+];
+
+/// A harness with a study file written, and where its run keeps its data and attempts log.
+pub struct Setup {
+    /// The harness.
+    pub h: Harness,
+    /// The study file.
+    pub study: PathBuf,
+    /// The data directory.
+    pub data: PathBuf,
+    /// The fake runner's attempts log.
+    pub log: PathBuf,
+    /// The same, as a command-line argument.
+    pub log_s: String,
+}
+
 /// A test's directory, token and executable.
 pub struct Harness {
     exe: PathBuf,
@@ -128,6 +153,21 @@ impl Harness {
             token: "harness-token-0123456789".into(),
             head_log: "info".into(),
             n: 0,
+        }
+    }
+
+    /// A harness running `exe` with the study `text` written to `name`.
+    pub fn with_study(exe: &str, name: &str, text: &str) -> Setup {
+        let h = Self::new(exe);
+        let study = h.write(name, text);
+        let (data, log) = (h.path("data"), h.path("attempts.log"));
+        let log_s = log.display().to_string();
+        Setup {
+            h,
+            study,
+            data,
+            log,
+            log_s,
         }
     }
 

@@ -8,19 +8,10 @@ use std::collections::HashSet;
 use std::path::Path;
 use std::time::Duration;
 
-use cafesim_tests::{acknowledged, serial, wait_for, Attempts, Harness};
+use cafesim_tests::{acknowledged, serial, wait_for, Attempts, Harness, Setup, FAST_LEASES};
 
 const EXE: &str = env!("CARGO_BIN_EXE_cafesim-under-test");
 const DEMO: &str = include_str!("../../studies/demo.toml");
-/// Short leases so expiries happen within a test: 0.25 s heartbeats, 1.5 s TTL.
-const FAST: [&str; 6] = [
-    "--lease-ttl-s",
-    "1.5",
-    "--heartbeat-s",
-    "0.25",
-    "--reconnect-grace-s",
-    "1.5",
-];
 
 fn fake<'a>(log: &'a str, delay_ms: &'a str) -> Vec<&'a str> {
     vec![
@@ -52,12 +43,14 @@ fn assert_exactly_once(
 #[test]
 fn s1_a_worker_killed_mid_run_its_jobs_run_elsewhere_and_every_result_is_stored_once() {
     let _g = serial();
-    let mut h = Harness::new(EXE);
-    let study = h.write("demo.toml", DEMO);
-    let data = h.path("data");
-    let log = h.path("attempts.log");
-    let log_s = log.display().to_string();
-    let (mut head, url) = h.head(&data, Some(&study), 0, &FAST);
+    let Setup {
+        mut h,
+        study,
+        data,
+        log,
+        log_s,
+    } = Harness::with_study(EXE, "demo.toml", DEMO);
+    let (mut head, url) = h.head(&data, Some(&study), 0, &FAST_LEASES);
     let mut w1 = h.worker(&url, "w1", &fake(&log_s, "25"), None);
     let _w2 = h.worker(&url, "w2", &fake(&log_s, "25"), None);
     assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 60));
@@ -93,12 +86,14 @@ fn s1_a_worker_killed_mid_run_its_jobs_run_elsewhere_and_every_result_is_stored_
 #[test]
 fn s3_a_worker_frozen_past_its_lease_and_resumed_leaves_one_result_per_job() {
     let _g = serial();
-    let mut h = Harness::new(EXE);
-    let study = h.write("demo.toml", DEMO);
-    let data = h.path("data");
-    let log = h.path("attempts.log");
-    let log_s = log.display().to_string();
-    let (mut head, url) = h.head(&data, Some(&study), 0, &FAST);
+    let Setup {
+        mut h,
+        study,
+        data,
+        log,
+        log_s,
+    } = Harness::with_study(EXE, "demo.toml", DEMO);
+    let (mut head, url) = h.head(&data, Some(&study), 0, &FAST_LEASES);
     let mut w1 = h.worker(&url, "w1", &fake(&log_s, "40"), None);
     let _w2 = h.worker(&url, "w2", &fake(&log_s, "40"), None);
     assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 40));
@@ -130,13 +125,15 @@ fn s3_a_worker_frozen_past_its_lease_and_resumed_leaves_one_result_per_job() {
 #[test]
 fn s4_the_head_killed_and_restarted_resumes_loses_nothing_acknowledged_and_reruns_nothing_stored() {
     let _g = serial();
-    let mut h = Harness::new(EXE);
-    let study = h.write("demo.toml", DEMO);
-    let data = h.path("data");
-    let log = h.path("attempts.log");
-    let log_s = log.display().to_string();
+    let Setup {
+        mut h,
+        study,
+        data,
+        log,
+        log_s,
+    } = Harness::with_study(EXE, "demo.toml", DEMO);
     let port = Harness::free_port();
-    let (mut head, url) = h.head(&data, Some(&study), port, &FAST);
+    let (mut head, url) = h.head(&data, Some(&study), port, &FAST_LEASES);
     let mut w1 = h.worker(&url, "w1", &fake(&log_s, "20"), None);
     let mut w2 = h.worker(&url, "w2", &fake(&log_s, "20"), None);
     assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 100));
@@ -166,7 +163,7 @@ fn s4_the_head_killed_and_restarted_resumes_loses_nothing_acknowledged_and_rerun
         );
     }
     // Restart on the same port: the workers reconnect, re-attach, and the run resumes.
-    let mut again = FAST.to_vec();
+    let mut again = FAST_LEASES.to_vec();
     again.push("--resume");
     let (mut head2, _) = h.head(&data, None, port, &again);
     let st = head2.expect_exit(Duration::from_secs(120));
@@ -199,11 +196,13 @@ fn s4_the_head_killed_and_restarted_resumes_loses_nothing_acknowledged_and_rerun
 #[test]
 fn s11_a_worker_with_a_wrong_token_is_refused_and_gets_no_work() {
     let _g = serial();
-    let mut h = Harness::new(EXE);
-    let study = h.write("demo.toml", DEMO);
-    let data = h.path("data");
-    let log = h.path("attempts.log");
-    let log_s = log.display().to_string();
+    let Setup {
+        mut h,
+        study,
+        data,
+        log,
+        log_s,
+    } = Harness::with_study(EXE, "demo.toml", DEMO);
     let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
     let mut bad = h.worker(&url, "intruder", &fake(&log_s, "1"), Some("not-the-token"));
     let s = bad.expect_exit(Duration::from_secs(30));
@@ -274,11 +273,13 @@ fn s13_a_bad_study_is_refused_before_anything_is_dispatched_or_stored() {
 #[test]
 fn a_failing_reference_blocks_its_dependents_and_the_run_ends_with_a_failure_report() {
     let _g = serial();
-    let mut h = Harness::new(EXE);
-    let study = h.write("demo.toml", DEMO);
-    let data = h.path("data");
-    let log = h.path("attempts.log");
-    let log_s = log.display().to_string();
+    let Setup {
+        mut h,
+        study,
+        data,
+        log_s,
+        ..
+    } = Harness::with_study(EXE, "demo.toml", DEMO);
     let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
     let failing = "pickup/base/conv/eng19/6AU/MR3/AERO0/ROLL0";
     let mut args = fake(&log_s, "1");
@@ -320,11 +321,13 @@ fn a_failing_reference_blocks_its_dependents_and_the_run_ends_with_a_failure_rep
 #[test]
 fn a_worker_given_sigterm_drains_hands_back_its_queue_and_exits_cleanly() {
     let _g = serial();
-    let mut h = Harness::new(EXE);
-    let study = h.write("demo.toml", DEMO);
-    let data = h.path("data");
-    let log = h.path("attempts.log");
-    let log_s = log.display().to_string();
+    let Setup {
+        mut h,
+        study,
+        data,
+        log,
+        log_s,
+    } = Harness::with_study(EXE, "demo.toml", DEMO);
     let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
     let mut w1 = h.worker(&url, "w1", &fake(&log_s, "20"), None);
     let _w2 = h.worker(&url, "w2", &fake(&log_s, "20"), None);
@@ -421,12 +424,14 @@ fn s14_a_missing_damaged_or_foreign_store_is_refused_and_nothing_is_deleted() {
 #[test]
 fn s15_with_every_worker_lost_the_run_waits_and_resumes_when_workers_return() {
     let _g = serial();
-    let mut h = Harness::new(EXE);
-    let study = h.write("demo.toml", DEMO);
-    let data = h.path("data");
-    let log = h.path("attempts.log");
-    let log_s = log.display().to_string();
-    let (mut head, url) = h.head(&data, Some(&study), 0, &FAST);
+    let Setup {
+        mut h,
+        study,
+        data,
+        log,
+        log_s,
+    } = Harness::with_study(EXE, "demo.toml", DEMO);
+    let (mut head, url) = h.head(&data, Some(&study), 0, &FAST_LEASES);
     let mut w1 = h.worker(&url, "w1", &fake(&log_s, "20"), None);
     let mut w2 = h.worker(&url, "w2", &fake(&log_s, "20"), None);
     assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 40));
@@ -452,13 +457,15 @@ fn s15_with_every_worker_lost_the_run_waits_and_resumes_when_workers_return() {
 #[test]
 fn an_operator_watches_and_cancels_a_run_which_resumes_on_the_next_start() {
     let _g = serial();
-    let mut h = Harness::new(EXE);
-    let study = h.write("demo.toml", DEMO);
-    let data = h.path("data");
-    let log = h.path("attempts.log");
-    let log_s = log.display().to_string();
+    let Setup {
+        mut h,
+        study,
+        data,
+        log,
+        log_s,
+    } = Harness::with_study(EXE, "demo.toml", DEMO);
     let port = Harness::free_port();
-    let (mut head, url) = h.head(&data, Some(&study), port, &FAST);
+    let (mut head, url) = h.head(&data, Some(&study), port, &FAST_LEASES);
     let mut w1 = h.worker(&url, "w1", &fake(&log_s, "20"), None);
     assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 20));
     let (st, out, err) = h.cli(&["cancel", "--head", &url]);

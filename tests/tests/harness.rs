@@ -4,7 +4,7 @@
 
 use std::time::Duration;
 
-use cafesim_tests::{dispatches, serial, Attempts, Harness};
+use cafesim_tests::{dispatches, serial, Attempts, Harness, Setup};
 
 const EXE: &str = env!("CARGO_BIN_EXE_cafesim-under-test");
 const DEMO: &str = include_str!("../../studies/demo.toml");
@@ -74,11 +74,13 @@ fn two_workers_run_the_demo_with_simcore_and_store_every_variant_once() {
 #[test]
 fn references_are_stored_before_any_of_their_dependents_starts() {
     let _g = serial();
-    let mut h = Harness::new(EXE);
-    let study = h.write("demo.toml", DEMO);
-    let data = h.path("data");
-    let log = h.path("attempts.log");
-    let log_s = log.display().to_string();
+    let Setup {
+        mut h,
+        study,
+        data,
+        log,
+        log_s,
+    } = Harness::with_study(EXE, "demo.toml", DEMO);
     let fake = [
         "--runner",
         "fake",

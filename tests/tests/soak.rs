@@ -10,7 +10,7 @@
 use std::collections::{HashMap, HashSet};
 use std::time::Duration;
 
-use cafesim_tests::{acknowledged, serial, Attempts, Harness, Proc};
+use cafesim_tests::{acknowledged, serial, Attempts, Harness, Proc, Setup, FAST_LEASES};
 
 const EXE: &str = env!("CARGO_BIN_EXE_cafesim-under-test");
 
@@ -55,21 +55,15 @@ fn soak_random_faults_keep_every_invariant() {
         .unwrap_or(0x5eed);
     println!("soak: seed {seed}, {cycles} fault cycles");
     let mut rng = Rng(seed | 1);
-    let mut h = Harness::new(EXE);
-    let study = h.write("soak.toml", STUDY);
-    let data = h.path("data");
-    let log = h.path("attempts.log");
-    let log_s = log.display().to_string();
+    let Setup {
+        mut h,
+        study,
+        data,
+        log,
+        log_s,
+    } = Harness::with_study(EXE, "soak.toml", STUDY);
     let port = Harness::free_port();
-    let fast = [
-        "--lease-ttl-s",
-        "1.5",
-        "--heartbeat-s",
-        "0.25",
-        "--reconnect-grace-s",
-        "1.5",
-    ];
-    let (mut head, url) = h.head(&data, Some(&study), port, &fast);
+    let (mut head, url) = h.head(&data, Some(&study), port, &FAST_LEASES);
     let fake = [
         "--runner",
         "fake",
@@ -112,7 +106,7 @@ fn soak_random_faults_keep_every_invariant() {
                     acked.extend(acknowledged(&w.log()));
                 }
                 std::thread::sleep(Duration::from_millis(rng.below(1500)));
-                let mut again = fast.to_vec();
+                let mut again = FAST_LEASES.to_vec();
                 again.push("--resume");
                 head = h.head(&data, None, port, &again).0;
             }

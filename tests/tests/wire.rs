@@ -43,12 +43,12 @@ fn result_msg(job: u64, body: Vec<u8>, digest: u64, token: Vec<u8>) -> WorkerMes
     }
 }
 
-/// Opens a session, sends `msgs` after the hello, and returns what the head answered until the
+/// Opens a session with `first` (a hello), sends `msgs` after it, and returns what the head answered until the
 /// stream ended: the messages and the final status code (Ok when it did not end within 3 s).
 async fn session(
     url: &str,
     token: &str,
-    name: &str,
+    first: WorkerMessage,
     msgs: Vec<WorkerMessage>,
 ) -> (Vec<HeadMessage>, Code) {
     let ch = cafesim_worker::channel::connect(url)
@@ -60,7 +60,7 @@ async fn session(
     )
     .max_encoding_message_size(8 << 20);
     let (tx, rx) = mpsc::channel(16);
-    tx.send(hello(name)).await.unwrap();
+    tx.send(first).await.unwrap();
     let mut got = Vec::new();
     let mut inbound = match c
         .session(tokio_stream::wrappers::ReceiverStream::new(rx))
@@ -100,7 +100,7 @@ fn malformed_and_oversized_messages_are_refused_and_the_head_carries_on() {
         let (_, code) = session(
             &url,
             &token,
-            "big",
+            hello("big"),
             vec![result_msg(0, big, d, vec![0; 40])],
         )
         .await;
@@ -115,7 +115,7 @@ fn malformed_and_oversized_messages_are_refused_and_the_head_carries_on() {
         let (_, code) = session(
             &url,
             &token,
-            "digest",
+            hello("digest"),
             vec![result_msg(0, b"{}".to_vec(), 1, vec![0; 40])],
         )
         .await;
@@ -126,15 +126,21 @@ fn malformed_and_oversized_messages_are_refused_and_the_head_carries_on() {
         let (_, code) = session(
             &url,
             &token,
-            "junk",
+            hello("junk"),
             vec![result_msg(0, body, d, vec![0; 40])],
         )
         .await;
         assert_eq!(code, Code::InvalidArgument);
         // An empty message, and a second hello.
-        let (_, code) = session(&url, &token, "empty", vec![WorkerMessage { body: None }]).await;
+        let (_, code) = session(
+            &url,
+            &token,
+            hello("empty"),
+            vec![WorkerMessage { body: None }],
+        )
+        .await;
         assert_eq!(code, Code::InvalidArgument);
-        let (_, code) = session(&url, &token, "twice", vec![hello("twice")]).await;
+        let (_, code) = session(&url, &token, hello("twice"), vec![hello("twice")]).await;
         assert_eq!(code, Code::InvalidArgument);
         // A bad hello: another protocol version, a name with a space.
         let (_, code) = {
@@ -142,23 +148,10 @@ fn malformed_and_oversized_messages_are_refused_and_the_head_carries_on() {
             if let Some(worker_message::Body::Hello(h)) = &mut m.body {
                 h.protocol_version = 9;
             }
-            let ch = cafesim_worker::channel::connect(&url).await.unwrap();
-            let mut c = WorkerServiceClient::with_interceptor(
-                ch,
-                cafesim_worker::channel::Bearer::new(&token).unwrap(),
-            );
-            let (tx, rx) = mpsc::channel(4);
-            tx.send(m).await.unwrap();
-            match c
-                .session(tokio_stream::wrappers::ReceiverStream::new(rx))
-                .await
-            {
-                Ok(_) => (Vec::<HeadMessage>::new(), Code::Ok),
-                Err(s) => (vec![], s.code()),
-            }
+            session(&url, &token, m, vec![]).await
         };
         assert_eq!(code, Code::FailedPrecondition);
-        let (_, code) = session(&url, &token, "a name", vec![]).await;
+        let (_, code) = session(&url, &token, hello("a name"), vec![]).await;
         assert_eq!(code, Code::InvalidArgument);
         // A well-formed result with a forged lease token: rejected by a Reject message, session
         // kept; nothing stored.
@@ -169,7 +162,7 @@ fn malformed_and_oversized_messages_are_refused_and_the_head_carries_on() {
         let (got, code) = session(
             &url,
             &token,
-            "forger",
+            hello("forger"),
             vec![result_msg(0, body, d, vec![7; 40])],
         )
         .await;

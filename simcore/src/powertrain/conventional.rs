@@ -180,11 +180,6 @@ impl Conventional {
             cvt: self.gearbox.kind.is_cvt(),
         }
     }
-
-    /// One step of the controller and the plant, booking everything (see [`Prepared::step`]).
-    pub fn step(&self, body: &Body, st: &mut ConvState, demand: Demand, env: &StepEnv) -> StepOut {
-        self.prepare(body).step::<true>(st, demand, env)
-    }
 }
 
 /// A conventional powertrain prepared for one body (see [`Conventional::prepare`]).

@@ -171,18 +171,6 @@ impl Powertrain {
         }
     }
 
-    /// Advances one step, booking everything (a `FULL` step of [`Prepared::step`]); a loop over
-    /// many steps prepares the powertrain once instead.
-    pub fn step(
-        &self,
-        body: &Body,
-        st: &mut PowertrainState,
-        demand: Demand,
-        env: &StepEnv,
-    ) -> StepOut {
-        self.prepare(body).step::<true>(st, demand, env)
-    }
-
     /// Fuel lower heating value (J/kg) and density (kg/m³).
     pub fn fuel_properties(&self) -> (f64, f64) {
         match self {
