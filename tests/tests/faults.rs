@@ -28,6 +28,14 @@ fn ends(log: &Path) -> usize {
     Attempts::read(log).events("end").count()
 }
 
+/// How many executions `worker` has started.
+fn starts_of(log: &Path, worker: &str) -> usize {
+    Attempts::read(log)
+        .events("start")
+        .filter(|s| s.worker == worker)
+        .count()
+}
+
 /// Every variant exactly once in the export.
 fn assert_exactly_once(
     h: &Harness,
@@ -51,9 +59,12 @@ fn s1_a_worker_killed_mid_run_its_jobs_run_elsewhere_and_every_result_is_stored_
         log_s,
     } = Harness::with_study(EXE, "demo.toml", DEMO);
     let (mut head, url) = h.head(&data, Some(&study), 0, &FAST_LEASES);
-    let mut w1 = h.worker(&url, "w1", &fake(&log_s, "25"), None);
+    // w1 runs 20 jobs, then its next executions stall: it is certainly mid-job when killed.
+    let mut w1_args = fake(&log_s, "25");
+    w1_args.extend(["--fake-stall-after", "20"]);
+    let mut w1 = h.worker(&url, "w1", &w1_args, None);
     let _w2 = h.worker(&url, "w2", &fake(&log_s, "25"), None);
-    assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 60));
+    assert!(wait_for(Duration::from_secs(30), || starts_of(&log, "w1") > 20));
     w1.kill9();
     let st = head.expect_exit(Duration::from_secs(120));
     assert!(st.success(), "head: {st}\n{}", head.log());
@@ -94,9 +105,12 @@ fn s3_a_worker_frozen_past_its_lease_and_resumed_leaves_one_result_per_job() {
         log_s,
     } = Harness::with_study(EXE, "demo.toml", DEMO);
     let (mut head, url) = h.head(&data, Some(&study), 0, &FAST_LEASES);
-    let mut w1 = h.worker(&url, "w1", &fake(&log_s, "40"), None);
+    // w1 runs 20 jobs; its later executions take 2.5 s, so it is frozen mid-job.
+    let mut w1_args = fake(&log_s, "40");
+    w1_args.extend(["--fake-stall-after", "20", "--fake-stall-ms", "2500"]);
+    let mut w1 = h.worker(&url, "w1", &w1_args, None);
     let _w2 = h.worker(&url, "w2", &fake(&log_s, "40"), None);
-    assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 40));
+    assert!(wait_for(Duration::from_secs(30), || starts_of(&log, "w1") > 20));
     w1.signal("-STOP");
     // Well past the 1.5 s TTL: w1's leases expire and w2 runs those jobs.
     std::thread::sleep(Duration::from_secs(4));

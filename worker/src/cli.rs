@@ -30,6 +30,12 @@ pub struct WorkerArgs {
     /// Time each fake job takes (ms).
     #[arg(long, default_value_t = 20)]
     pub fake_delay_ms: u64,
+    /// Fake executions after this many take --fake-stall-ms instead (for fault tests).
+    #[arg(long)]
+    pub fake_stall_after: Option<u64>,
+    /// How long a stalled fake execution takes (ms).
+    #[arg(long, default_value_t = 3_600_000)]
+    pub fake_stall_ms: u64,
     /// A fake job whose key contains this fails (repeatable).
     #[arg(long)]
     pub fake_fail: Vec<String>,
@@ -81,12 +87,18 @@ fn run(args: WorkerArgs) -> anyhow::Result<Stopped> {
         .unwrap_or_else(|| format!("{}-{}", host_name(), std::process::id()));
     let runner: Arc<dyn JobRunner> = match args.runner.as_str() {
         "simcore" => Arc::new(SimcoreRunner),
-        "fake" => Arc::new(FakeRunner::new(
-            Duration::from_millis(args.fake_delay_ms),
-            args.fake_fail,
-            name.clone(),
-            args.attempts_log,
-        )?),
+        "fake" => {
+            let mut r = FakeRunner::new(
+                Duration::from_millis(args.fake_delay_ms),
+                args.fake_fail,
+                name.clone(),
+                args.attempts_log,
+            )?;
+            r.stall_after = args
+                .fake_stall_after
+                .map(|n| (n, Duration::from_millis(args.fake_stall_ms)));
+            Arc::new(r)
+        }
         other => anyhow::bail!("--runner: `{other}` is not simcore or fake"),
     };
     let give_up_after = match args.give_up_after_s {

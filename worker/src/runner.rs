@@ -46,6 +46,10 @@ pub struct FakeRunner {
     pub fail_keys: Vec<String>,
     /// The worker's name, written to the attempts log.
     pub worker: String,
+    /// Executions after the first `n` take `stall` instead of `delay`: a worker that is
+    /// certainly mid-job when a test kills or freezes it.
+    pub stall_after: Option<(u64, Duration)>,
+    started: std::sync::atomic::AtomicU64,
     log: Option<Mutex<std::fs::File>>,
 }
 
@@ -72,6 +76,8 @@ impl FakeRunner {
             delay,
             fail_keys,
             worker,
+            stall_after: None,
+            started: std::sync::atomic::AtomicU64::new(0),
             log,
         })
     }
@@ -102,7 +108,13 @@ fn hash(s: &str) -> u64 {
 impl JobRunner for FakeRunner {
     fn run(&self, job: &JobSpec, a: Attempt) -> Result<JobResult, String> {
         self.log("start", job, a);
-        std::thread::sleep(self.delay);
+        let n = self
+            .started
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        match self.stall_after {
+            Some((k, stall)) if n >= k => std::thread::sleep(stall),
+            _ => std::thread::sleep(self.delay),
+        }
         let out = if self.fail_keys.iter().any(|k| job.key.contains(k.as_str())) {
             Err(format!("fake failure of {}", job.key))
         } else {

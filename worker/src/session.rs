@@ -16,7 +16,7 @@ use cafesim_proto::pb::{
     HeadMessage, HeldLease, WorkerMessage,
 };
 use tokio::sync::mpsc;
-use tokio_stream::wrappers::ReceiverStream;
+use tokio_stream::wrappers::UnboundedReceiverStream;
 
 use simcore::job::{JobResult, JobSpec};
 
@@ -179,7 +179,9 @@ async fn session(
     let mut client = WorkerServiceClient::with_interceptor(channel, bearer.clone())
         .max_decoding_message_size(cafesim_proto::MAX_MESSAGE_BYTES)
         .max_encoding_message_size(cafesim_proto::MAX_MESSAGE_BYTES);
-    let (tx, rx) = mpsc::channel::<WorkerMessage>(256);
+    // Unbounded, so no result, credit or heartbeat is ever dropped: what waits here is bounded by
+    // the credit flow (one result and one pull per job held) plus a heartbeat per interval.
+    let (tx, rx) = mpsc::unbounded_channel::<WorkerMessage>();
     let mut held: Vec<HeldLease> = st.queued.iter().map(Job::held).collect();
     held.extend(st.running.values().map(Job::held));
     held.extend(st.outbox.values().map(|(h, _)| h.clone()));
@@ -190,8 +192,8 @@ async fn session(
         slots: opts.slots as u32,
         held,
     };
-    let _ = tx.send(wmsg(worker_message::Body::Hello(hello))).await;
-    let mut inbound = match client.session(ReceiverStream::new(rx)).await {
+    let _ = tx.send(wmsg(worker_message::Body::Hello(hello)));
+    let mut inbound = match client.session(UnboundedReceiverStream::new(rx)).await {
         Ok(r) => r.into_inner(),
         Err(s) => return end_for_status(s, false),
     };
@@ -210,17 +212,15 @@ async fn session(
     st.queued
         .retain(|j| !welcome.dropped_job_ids.contains(&j.id));
     for (_, m) in st.outbox.values() {
-        let _ = tx.send(m.clone()).await;
+        let _ = tx.send(m.clone());
     }
     let want = opts.slots + opts.prefetch;
     if st.draining_since.is_none() {
         let credits = want.saturating_sub(st.queued.len() + st.running.len());
         if credits > 0 {
-            let _ = tx
-                .send(wmsg(worker_message::Body::Pull(pb::Pull {
-                    credits: credits as u32,
-                })))
-                .await;
+            let _ = tx.send(wmsg(worker_message::Body::Pull(pb::Pull {
+                credits: credits as u32,
+            })));
         }
     } else {
         send_drained(st, &tx).await;
@@ -250,13 +250,13 @@ async fn session(
             Some(d) = st.done_rx.recv() => {
                 finish(st, d, Some(&tx));
                 if st.draining_since.is_none() {
-                    let _ = tx.try_send(wmsg(worker_message::Body::Pull(pb::Pull { credits: 1 })));
+                    let _ = tx.send(wmsg(worker_message::Body::Pull(pb::Pull { credits: 1 })));
                 }
                 start_jobs(st, opts);
             }
             _ = beat.tick() => {
                 st.heartbeat_seq += 1;
-                let _ = tx.try_send(wmsg(worker_message::Body::Heartbeat(pb::Heartbeat {
+                let _ = tx.send(wmsg(worker_message::Body::Heartbeat(pb::Heartbeat {
                     seq: st.heartbeat_seq,
                     running: st.running.len() as u32,
                 })));
@@ -288,7 +288,7 @@ async fn on_head(
     st: &mut State,
     opts: &WorkerOptions,
     b: head_message::Body,
-    tx: &mpsc::Sender<WorkerMessage>,
+    tx: &mpsc::UnboundedSender<WorkerMessage>,
 ) {
     match b {
         head_message::Body::Assign(a) => {
@@ -318,7 +318,7 @@ async fn on_head(
                             lease_token: j.lease_token,
                         };
                         st.outbox.insert((j.job_id, j.attempt), (h, m.clone()));
-                        let _ = tx.send(m).await;
+                        let _ = tx.send(m);
                     }
                 }
             }
@@ -355,25 +355,23 @@ async fn on_head(
     }
 }
 
-fn start_drain(st: &mut State, tx: Option<&mpsc::Sender<WorkerMessage>>) {
+fn start_drain(st: &mut State, tx: Option<&mpsc::UnboundedSender<WorkerMessage>>) {
     if st.draining_since.is_none() {
         st.draining_since = Some(Instant::now());
     }
     if let Some(tx) = tx {
         let returned: Vec<HeldLease> = st.queued.drain(..).map(|j| j.held()).collect();
-        let _ = tx.try_send(wmsg(worker_message::Body::Drained(pb::Drained {
+        let _ = tx.send(wmsg(worker_message::Body::Drained(pb::Drained {
             returned,
         })));
     }
 }
 
-async fn send_drained(st: &mut State, tx: &mpsc::Sender<WorkerMessage>) {
+async fn send_drained(st: &mut State, tx: &mpsc::UnboundedSender<WorkerMessage>) {
     let returned: Vec<HeldLease> = st.queued.drain(..).map(|j| j.held()).collect();
-    let _ = tx
-        .send(wmsg(worker_message::Body::Drained(pb::Drained {
-            returned,
-        })))
-        .await;
+    let _ = tx.send(wmsg(worker_message::Body::Drained(pb::Drained {
+        returned,
+    })));
 }
 
 /// Starts queued jobs while slots are free.
@@ -399,7 +397,11 @@ fn start_jobs(st: &mut State, opts: &WorkerOptions) {
 }
 
 /// A job finished: its message goes to the outbox (and to the head when connected).
-fn finish(st: &mut State, (id, attempt, r): Done, tx: Option<&mpsc::Sender<WorkerMessage>>) {
+fn finish(
+    st: &mut State,
+    (id, attempt, r): Done,
+    tx: Option<&mpsc::UnboundedSender<WorkerMessage>>,
+) {
     let Some(job) = st.running.remove(&(id, attempt)) else {
         return;
     };
@@ -428,7 +430,7 @@ fn finish(st: &mut State, (id, attempt, r): Done, tx: Option<&mpsc::Sender<Worke
         }
     };
     if let Some(tx) = tx {
-        let _ = tx.try_send(m.clone());
+        let _ = tx.send(m.clone());
     }
     st.outbox.insert((id, attempt), (job.held(), m));
 }

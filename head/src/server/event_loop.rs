@@ -467,6 +467,9 @@ impl EventLoop {
                 tracing::error!(error = %e, "the store failed: the run stops; restart the head to resume");
             }
             Flushed::Ok { commits, failures } => {
+                // A session whose queue is full loses no acknowledgement silently: it is
+                // dropped, and the worker reconnects and resends what is still unacknowledged.
+                let mut broken = Vec::new();
                 for (item, outcome) in commits {
                     run.in_flight -= 1;
                     let attempt = item.stored.attempt;
@@ -488,12 +491,15 @@ impl EventLoop {
                         }
                     };
                     if let Some(s) = self.sessions.get(&item.session) {
-                        let _ = s.tx.try_send(Ok(msg(head_message::Body::Ack(pb::Ack {
+                        let ack = s.tx.try_send(Ok(msg(head_message::Body::Ack(pb::Ack {
                             job_id: item.job as u64,
                             attempt,
                             digest: item.digest,
                             outcome: outcome as i32,
                         }))));
+                        if ack.is_err() {
+                            broken.push(item.session);
+                        }
                     }
                 }
                 for f in failures {
@@ -509,16 +515,20 @@ impl EventLoop {
                         tracing::warn!(job = f.job, %key, reason = %f.reason, blocked, "job failed");
                     }
                     if let Some(s) = self.sessions.get(&f.session) {
-                        let _ = s.tx.try_send(Ok(msg(head_message::Body::Ack(pb::Ack {
+                        let ack = s.tx.try_send(Ok(msg(head_message::Body::Ack(pb::Ack {
                             job_id: f.job as u64,
                             attempt: f.attempt,
                             digest: 0,
                             outcome: AckOutcome::FailureRecorded as i32,
                         }))));
+                        if ack.is_err() {
+                            broken.push(f.session);
+                        }
                     }
                 }
                 run.bar.set_position(run.sched.counts().done as u64);
                 run.record_blocked();
+                self.drop_sessions(broken);
                 self.dispatch_all();
             }
         }
@@ -618,9 +628,16 @@ impl EventLoop {
                 }
             }
         }
-        for id in broken {
-            tracing::warn!(session = id, "worker session is not reading: dropped");
-            self.sessions.remove(&id);
+        self.drop_sessions(broken);
+    }
+
+    /// Drops sessions whose outgoing queue is full: the worker is not reading. Its leases stay
+    /// until they expire or it reconnects and presents them.
+    fn drop_sessions(&mut self, ids: Vec<u64>) {
+        for id in ids {
+            if self.sessions.remove(&id).is_some() {
+                tracing::warn!(session = id, "worker session is not reading: dropped");
+            }
         }
     }
 }

@@ -21,8 +21,10 @@ use super::event_loop::{Event, Inbound};
 
 /// How long a new session may take to say hello.
 const HELLO_TIMEOUT: Duration = Duration::from_secs(10);
-/// Outgoing messages queued per session (credits bound what is queued; a worker that lets this
-/// fill up is not reading and is dropped).
+/// Outgoing messages queued per session, at least. Credits bound what is queued to an assignment
+/// and an acknowledgement per job held, and the head grants a worker at most 4 x slots + 64
+/// credits, so a session's queue holds twice that. A worker that lets it fill up is not reading
+/// and is dropped.
 const SESSION_QUEUE: usize = 1024;
 /// Most leases a hello may present.
 const MAX_HELD: usize = 100_000;
@@ -66,7 +68,7 @@ impl WorkerService for WorkerSvc {
         };
         check_hello(&hello)?;
         let session = self.next.fetch_add(1, Ordering::Relaxed);
-        let (tx, rx) = mpsc::channel(SESSION_QUEUE);
+        let (tx, rx) = mpsc::channel(SESSION_QUEUE.max(8 * hello.slots as usize + 128));
         tracing::debug!(session, ?peer, worker = %hello.worker_name, build = %hello.build, "hello");
         self.events
             .send(Event::Connected {
