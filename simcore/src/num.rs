@@ -60,3 +60,8 @@ mod tests {
         }
     }
 }
+
+/// Tolerance of the controllers' timers (s): a timer that has run for a threshold less this has
+/// run for the threshold. Summing a step of 0.1 s ten times gives 0.9999999999999999, not 1; a
+/// timer must not need an eleventh step for that.
+pub const TIMER_EPS_S: f64 = 1e-9;

@@ -89,6 +89,9 @@ impl ShiftDynamics {
 /// `gearbox_loss` need 14 (speed) and 300 (torque).
 const MAX_CELLS: usize = 512;
 
+/// Most gears a gearbox may have (the report's largest is 10).
+pub const MAX_GEARS: usize = 12;
+
 #[derive(Debug, Clone)]
 enum Loss {
     /// One loss per gear (first gear first).
@@ -212,6 +215,13 @@ impl Gearbox {
                 "gearbox",
                 "ratios",
                 "at least one ratio is needed",
+            ));
+        }
+        if ratios.len() > MAX_GEARS {
+            return Err(Error::param(
+                "gearbox",
+                "ratios",
+                format!("at most {MAX_GEARS} gears, got {}", ratios.len()),
             ));
         }
         if let Some(r) = ratios

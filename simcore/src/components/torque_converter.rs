@@ -48,8 +48,8 @@ pub struct TorqueConverter {
     /// Capacity factor `ω_impeller / sqrt(T_impeller)` ((rad/s)/sqrt(N·m)) and torque ratio
     /// `T_turbine / T_impeller` over speed ratio, on an even grid holding every node of `SR_AXIS`.
     curves: GridCurves<2>,
-    /// Capacity factor at stall (SR 0).
-    cf_stall: f64,
+    /// Reciprocal of the capacity factor at stall (SR 0).
+    inv_cf_stall: f64,
     /// Impeller inertia (kg·m²), added to the engine side.
     pub impeller_inertia_kgm2: f64,
     /// Turbine inertia (kg·m²), added to the gearbox input.
@@ -83,7 +83,7 @@ impl TorqueConverter {
             MAX_CELLS,
         )?;
         Ok(Self {
-            cf_stall: curves.at(0.0)[0],
+            inv_cf_stall: 1.0 / curves.at(0.0)[0],
             curves,
             impeller_inertia_kgm2: 0.05,
             turbine_inertia_kgm2: 0.03,
@@ -149,7 +149,7 @@ impl TorqueConverter {
     #[inline(always)]
     fn impeller_torque_at_rest(&self, w_tur: f64) -> f64 {
         if w_tur > 0.0 {
-            let q = w_tur / self.cf_stall;
+            let q = w_tur * self.inv_cf_stall;
             -(q * q)
         } else {
             0.0
@@ -167,6 +167,13 @@ impl TorqueConverter {
 
     /// [`Self::solve_impeller_speed`] with the Newton iteration started at `guess` (the speed at the
     /// start of the step is the natural guess; a known better one saves iterations).
+    ///
+    /// Each Newton step is written over a common denominator so that it costs one division besides
+    /// the speed ratio: with `A = J·(ω − ω₀)/dt − T_net`, `C = CF(SR)` and `C' = dCF/dSR`, the
+    /// residual is `A + ω²/C²` and its slope `J/dt + 2ω/C² + 2·C'·ω_t/C³`, so the step is
+    /// `(C³·A + ω²·C) / (J/dt·C³ + 2·ω·C + 2·C'·ω_t)`; in overrun (`ω < ω_t`, `SR = ω/ω_t`) the
+    /// residual is `A − ω_t²/C²` and the step `(C³·A − ω_t²·C) / (J/dt·C³ + 2·C'·ω_t)`. The
+    /// residual's sign, which keeps the bracket, needs no division either.
     pub fn solve_impeller_speed_from(
         &self,
         guess: f64,
@@ -177,35 +184,54 @@ impl TorqueConverter {
         dt: f64,
     ) -> f64 {
         let j_dt = j / dt;
-        let f = |w: f64| j_dt * (w - w0) - t_net + self.impeller_torque_and_slope(w, w_tur).0;
-        // f is increasing in w: bracket the root and refine by Newton steps kept inside the bracket.
-        let mut lo = 0.0_f64;
-        let mut hi = num::max(num::max(w0 + dt * t_net.abs() / j, w_tur), w0) + 50.0;
         if -j_dt * w0 - t_net + self.impeller_torque_at_rest(w_tur) >= 0.0 {
             return 0.0;
         }
-        // At `hi ≥ w_tur` the impeller torque is ≥ 0, so f(hi) ≥ j·(hi − w0)/dt − t_net: when that
-        // bound is ≥ 0 already (always, for the `hi` above) the curve need not be read.
+        // The residual is increasing in ω: bracket the root and refine by Newton steps kept inside
+        // the bracket. At `hi ≥ ω_t` the impeller torque is ≥ 0, so the residual at `hi` is at least
+        // J·(hi − ω₀)/dt − T_net, which the `hi` below makes ≥ 0.
+        let mut lo = 0.0_f64;
+        let mut hi = num::max(num::max(w0 + t_net.abs() / j_dt, w_tur), w0) + 50.0;
+        let f = |w: f64| j_dt * (w - w0) - t_net + self.impeller_torque_and_slope(w, w_tur).0;
         while !(hi >= w_tur && j_dt * (hi - w0) - t_net >= 0.0) && f(hi) < 0.0 {
             hi *= 2.0;
         }
+        let inv_wt = if w_tur > 0.0 { 1.0 / w_tur } else { 0.0 };
         let mut w = num::clamp(guess, lo, hi);
         for _ in 0..30 {
-            let (t_imp, slope) = self.impeller_torque_and_slope(w, w_tur);
-            let fw = j_dt * (w - w0) - t_net + t_imp;
-            if fw.abs() < 1e-9 {
+            let a = j_dt * (w - w0) - t_net;
+            // (numerator of the residual times C², numerator of the step, its denominator)
+            // (the residual times C², C², the step's numerator and denominator)
+            let (r_c2, c2, num_, den) = if w >= w_tur {
+                if w <= 1e-6 {
+                    (a, 1.0, a, j_dt)
+                } else {
+                    let ([cf, _], [dcf, _]) = self.curves.value_and_slope(w_tur / w);
+                    let c2 = cf * cf;
+                    let r = c2 * a + w * w;
+                    (r, c2, r * cf, j_dt * c2 * cf + 2.0 * (w * cf + dcf * w_tur))
+                }
+            } else {
+                let ([cf, _], [dcf, _]) = self.curves.value_and_slope(w * inv_wt);
+                let c2 = cf * cf;
+                let r = c2 * a - w_tur * w_tur;
+                (r, c2, r * cf, j_dt * c2 * cf + 2.0 * dcf * w_tur)
+            };
+            // Residual below 1e-9 N·m: converged (the idle governor's guess often is the root).
+            if r_c2.abs() < 1e-9 * c2 {
                 break;
             }
-            if fw > 0.0 {
+            if r_c2 > 0.0 {
                 hi = w;
             } else {
                 lo = w;
             }
-            let mut next = w - fw / (j_dt + slope);
+            let mut next = w - num_ / den;
             if !(next > lo && next < hi) {
                 next = 0.5 * (lo + hi);
             }
-            if (next - w).abs() < 1e-9 {
+            // Newton converges quadratically: a step this small leaves an error far below it.
+            if (next - w).abs() < 1e-6 {
                 w = next;
                 break;
             }

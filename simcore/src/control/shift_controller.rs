@@ -61,6 +61,35 @@ pub enum ShiftState {
     },
 }
 
+impl ShiftState {
+    /// Equal to the bit (floats compared by their bits, so -0 and 0 differ).
+    pub fn same_bits(&self, o: &Self) -> bool {
+        match (self, o) {
+            (ShiftState::Hold, ShiftState::Hold) => true,
+            (
+                ShiftState::Pending { target, elapsed_s },
+                ShiftState::Pending {
+                    target: t2,
+                    elapsed_s: e2,
+                },
+            ) => target == t2 && elapsed_s.to_bits() == e2.to_bits(),
+            (
+                ShiftState::Shifting {
+                    from,
+                    to,
+                    elapsed_s,
+                },
+                ShiftState::Shifting {
+                    from: f2,
+                    to: t2,
+                    elapsed_s: e2,
+                },
+            ) => from == f2 && to == t2 && elapsed_s.to_bits() == e2.to_bits(),
+            _ => false,
+        }
+    }
+}
+
 /// Inputs of one controller step.
 #[derive(Debug, Clone, Copy)]
 pub struct ShiftInputs {
@@ -141,7 +170,7 @@ impl ShiftController {
                 elapsed_s,
             } => {
                 let e = elapsed_s + dt;
-                if e >= inp.shift_duration_s {
+                if e >= inp.shift_duration_s - crate::num::TIMER_EPS_S {
                     *state = ShiftState::Hold;
                 } else {
                     *state = ShiftState::Shifting {
@@ -167,7 +196,7 @@ impl ShiftController {
                     }
                     _ => dt,
                 };
-                if immediate || elapsed >= self.params.pending_time_s {
+                if immediate || elapsed >= self.params.pending_time_s - crate::num::TIMER_EPS_S {
                     *state = ShiftState::Shifting {
                         from: gear,
                         to: req,

@@ -6,7 +6,7 @@
 
 use crate::components::engine::{Engine, EngineState};
 use crate::components::final_drive::FinalDrive;
-use crate::components::gearbox::Gearbox;
+use crate::components::gearbox::{Gearbox, MAX_GEARS};
 use crate::components::torque_converter::TorqueConverter;
 use crate::control::engine_ctrl::{DeacRule, FuelCutRule};
 use crate::control::lockup::LockupRule;
@@ -14,7 +14,7 @@ use crate::control::shift_controller::{ShiftController, ShiftInputs, ShiftState}
 use crate::error::Result;
 use crate::interp::Table1;
 use crate::num;
-use crate::powertrain::coupling::{self, Ctx};
+use crate::powertrain::coupling::{self, Ctx, Mass};
 use crate::powertrain::{Body, Demand, StepEnv, StepOut};
 use crate::units::rpm_to_radps;
 
@@ -65,6 +65,26 @@ pub struct ConvState {
     pub brake_time_s: f64,
     /// Accelerator pedal of the previous step (the shift maps read it).
     pub pedal: f64,
+    /// Engine speed change over the previous step (rad/s): extrapolated, the first guess of the
+    /// converter's implicit solve.
+    pub dw_e: f64,
+}
+
+impl ConvState {
+    /// Equal to the bit (floats compared by their bits): a step from either gives the same result.
+    pub fn same_bits(&self, o: &Self) -> bool {
+        let b = |x: f64, y: f64| x.to_bits() == y.to_bits();
+        b(self.w_e, o.w_e)
+            && self.gear == o.gear
+            && self.shift.same_bits(&o.shift)
+            && self.locked == o.locked
+            && b(self.cvt_ratio, o.cvt_ratio)
+            && b(self.eng.boost_torque_nm, o.eng.boost_torque_nm)
+            && self.deac == o.deac
+            && b(self.brake_time_s, o.brake_time_s)
+            && b(self.pedal, o.pedal)
+            && b(self.dw_e, o.dw_e)
+    }
 }
 
 /// Estimated driveline efficiency used to turn a wheel-force demand into an engine torque request;
@@ -122,6 +142,7 @@ impl Conventional {
             deac: false,
             brake_time_s: 0.0,
             pedal: 0.0,
+            dw_e: 0.0,
         }
     }
 
@@ -170,14 +191,82 @@ impl Conventional {
         };
         let j_dl =
             j_wheels + self.final_drive.inertia_kgm2 + self.gearbox.output_inertia_kgm2 * kfd * kfd;
+        let m_w = m + j_dl / (r * r);
+        let j_slip = self.gearbox.input_inertia_kgm2
+            + self
+                .converter
+                .as_ref()
+                .map_or(0.0, |c| c.turbine_inertia_kgm2);
+        let consts = GearConsts {
+            kfd,
+            inv_r: 1.0 / r,
+            m_w,
+            j_es: self.j_engine_side_kgm2,
+            j_slip,
+        };
+        let n_gears = self.gearbox.n_gears().min(MAX_GEARS);
+        let mut gears = [GearConst::default(); MAX_GEARS + 1];
+        for (g, gc) in gears.iter_mut().enumerate().take(n_gears + 1).skip(1) {
+            *gc = consts.gear(self.gearbox.ratio(g));
+        }
         Prepared {
             pt: self,
             body,
-            m_w: m + j_dl / (r * r),
+            consts,
+            gears,
+            n_gears,
+            m_w,
             f_brake_max: body.wheel.max_brake_torque_nm / r,
             t_traction_wheel: body.wheel.traction_force(m) * r,
             coastdown,
             cvt: self.gearbox.kind.is_cvt(),
+        }
+    }
+}
+
+/// What a step needs of one gear (or one CVT ratio), worked out once per vehicle so that the step
+/// multiplies where it would divide.
+#[derive(Debug, Clone, Copy, Default)]
+struct GearConst {
+    /// Gearbox ratio.
+    k_g: f64,
+    /// Overall ratio k_g·k_fd.
+    k_tot: f64,
+    /// Gearbox-input speed per vehicle speed k_tot/r (rad/m).
+    kr: f64,
+    /// 1 / (k_tot·η̂): wheel torque to gearbox-input torque when driving.
+    inv_k_eta: f64,
+    /// η̂ / k_tot: the same when the wheels drive.
+    eta_over_k: f64,
+    /// Equivalent mass of the rigid driveline, m_w + J_engine-side·kr² (Eq 17, 60).
+    locked: Mass,
+    /// Equivalent mass with the converter or clutch slipping, m_w + J_turbine-side·kr².
+    slip: Mass,
+}
+
+/// The vehicle constants a [`GearConst`] is built from.
+#[derive(Debug, Clone, Copy)]
+struct GearConsts {
+    kfd: f64,
+    inv_r: f64,
+    m_w: f64,
+    j_es: f64,
+    j_slip: f64,
+}
+
+impl GearConsts {
+    #[inline(always)]
+    fn gear(&self, k_g: f64) -> GearConst {
+        let k_tot = k_g * self.kfd;
+        let kr = k_tot * self.inv_r;
+        GearConst {
+            k_g,
+            k_tot,
+            kr,
+            inv_k_eta: 1.0 / (k_tot * ETA_ESTIMATE),
+            eta_over_k: ETA_ESTIMATE / k_tot,
+            locked: Mass::new(self.m_w + self.j_es * kr * kr),
+            slip: Mass::new(self.m_w + self.j_slip * kr * kr),
         }
     }
 }
@@ -187,6 +276,12 @@ impl Conventional {
 pub struct Prepared<'a> {
     pt: &'a Conventional,
     body: &'a Body,
+    /// What the gear constants are built from (the CVT builds its ratio's every step).
+    consts: GearConsts,
+    /// Constants of gears 1..=n_gears (index 0 unused).
+    gears: [GearConst; MAX_GEARS + 1],
+    /// Gears of the box (at most `MAX_GEARS`).
+    n_gears: usize,
     /// Static mass plus the wheel-side rotating inertia (wheels, final drive, gearbox output) over
     /// r² (kg), Eq 60, 74 and 17.
     m_w: f64,
@@ -214,6 +309,7 @@ impl Prepared<'_> {
         let body = self.body;
         let mut out = StepOut::default();
         let (v, dt) = (env.v, env.dt);
+        let inv_dt = 1.0 / dt;
         let r = body.wheel.radius_m;
         let kfd = this.final_drive.ratio;
         let idle = this.engine.idle_speed_radps;
@@ -231,12 +327,13 @@ impl Prepared<'_> {
         let m_w = self.m_w;
 
         // Gear (or CVT ratio) selection.
-        let w_per_ratio = kfd * v / r;
+        let w_per_ratio = v * (kfd * self.consts.inv_r);
         let mut alpha = 1.0;
         let mut torque_factor = 1.0;
-        let k_g = if self.cvt {
+        let gc = if self.cvt {
             st.gear = 1;
-            this.cvt_ratio(st, v, w_per_ratio, demand, body, dt)
+            self.consts
+                .gear(this.cvt_ratio(st, v, w_per_ratio, demand, body, dt))
         } else {
             let inp = ShiftInputs {
                 v,
@@ -262,10 +359,10 @@ impl Prepared<'_> {
                     alpha = dt / (tau + dt);
                 }
             }
-            this.gearbox.ratio(g)
+            self.gears[g.clamp(1, self.n_gears)]
         };
-        let k_tot = k_g * kfd;
-        let w_kin = k_tot * v / r;
+        let k_g = gc.k_g;
+        let w_kin = gc.kr * v;
 
         // Coupling state.
         let has_tc = this.converter.is_some();
@@ -280,11 +377,7 @@ impl Prepared<'_> {
 
         // Wheel-force demand.
         let j_es = this.j_engine_side_kgm2;
-        let m_eff = if st.locked {
-            m_w + j_es * k_tot * k_tot / (r * r)
-        } else {
-            m_w
-        };
+        let m_eff = if st.locked { gc.locked.m } else { m_w };
         let f_res = f_drag + f_roll + f_grade;
         let f_dem = match demand {
             Demand::Acceleration(a) => m_eff * a + f_res,
@@ -295,15 +388,15 @@ impl Prepared<'_> {
         let w_e = st.w_e;
         let t_acc = body.accessories.engine_torque(w_e);
         let cv = this.engine.curves(w_e);
-        let tr = match (&this.converter, st.locked) {
-            (Some(tc), false) if w_e > 1.0 => tc.torque_ratio(w_kin / w_e),
+        let inv_tr = match (&this.converter, st.locked) {
+            (Some(tc), false) if w_e > 1.0 => 1.0 / tc.torque_ratio(w_kin / w_e),
             _ => 1.0,
         };
         let t_wheel = f_dem * r;
         let t_in_req = if t_wheel >= 0.0 {
-            t_wheel / (k_tot * ETA_ESTIMATE * tr)
+            t_wheel * gc.inv_k_eta * inv_tr
         } else {
-            t_wheel * ETA_ESTIMATE / (k_tot * tr)
+            t_wheel * gc.eta_over_k * inv_tr
         };
         let t_req = t_in_req + t_acc;
         this.engine.update_turbo_at(
@@ -320,12 +413,12 @@ impl Prepared<'_> {
         st.brake_time_s = if braking { st.brake_time_s + dt } else { 0.0 };
         let idling = v < 0.05 && !full && f_dem <= f_res.max(0.0) + 1e-9;
         let fuel_cut = braking
-            && st.brake_time_s >= this.fuel_cut.min_brake_time_s
+            && st.brake_time_s >= this.fuel_cut.min_brake_time_s - num::TIMER_EPS_S
             && w_e > this.fuel_cut.min_speed_radps
             && (st.locked || !has_tc);
         let t_min = if fuel_cut { cv.ctt } else { 0.0 };
         // Traction control: the engine torque is held to what the tyres can pass to the road.
-        let t_traction = self.t_traction_wheel / (k_tot * ETA_ESTIMATE * tr) + t_acc;
+        let t_traction = self.t_traction_wheel * gc.inv_k_eta * inv_tr + t_acc;
         let t_top = num::max(num::min(t_avail, t_traction), t_min);
         let mut t_e = if full {
             t_top
@@ -338,7 +431,10 @@ impl Prepared<'_> {
         let c = Ctx {
             v,
             dt,
-            r,
+            inv_r: self.consts.inv_r,
+            inv_dt,
+            w_fd: w_per_ratio,
+            kr: gc.kr,
             m_w,
             f_drag,
             f_roll,
@@ -348,6 +444,7 @@ impl Prepared<'_> {
             f_brake_max: self.f_brake_max,
             gear: st.gear,
             k_g,
+            k_tot: gc.k_tot,
             t_acc,
         };
         let w_next = if st.locked {
@@ -359,15 +456,15 @@ impl Prepared<'_> {
                 t_e,
                 j_es,
                 alpha,
+                gc.locked.inv,
                 &mut out,
             )
         } else if let Some(tc) = &this.converter {
             let j_e = this.engine.inertia_kgm2 + tc.impeller_inertia_kgm2;
-            let j_ts = tc.turbine_inertia_kgm2 + this.gearbox.input_inertia_kgm2;
             if idling {
                 // Report Mode 1 (idle): the converter transmits nothing; the governor holds idle.
                 t_e = num::clamp(
-                    t_acc + j_e * (idle - w_e) / dt,
+                    t_acc + j_e * (idle - w_e) * inv_dt,
                     cv.ctt,
                     num::max(t_avail, 0.0),
                 );
@@ -381,7 +478,8 @@ impl Prepared<'_> {
                 w_n
             } else {
                 let w_t = w_kin;
-                let mut w_n = tc.solve_impeller_speed(w_e, w_t, t_e - t_acc, j_e, dt);
+                let mut w_n =
+                    tc.solve_impeller_speed_from(w_e + st.dw_e, w_e, w_t, t_e - t_acc, j_e, dt);
                 if w_n < idle {
                     // Idle governor: raise torque to keep the engine at idle.
                     let hold = j_e * (idle - w_e) / dt + t_acc + tc.coupling_torques(idle, w_t).0;
@@ -397,13 +495,13 @@ impl Prepared<'_> {
                     w_e,
                     w_n,
                     t_e,
-                    j_ts,
+                    gc.slip,
                     &mut out,
                 );
                 w_n
             }
         } else {
-            this.launch_clutch::<FULL>(&c, st, demand, t_in_req, t_avail, &mut out)
+            this.launch_clutch::<FULL>(&c, st, demand, t_in_req, t_avail, gc.slip, &mut out)
         };
         let fuel_cut = fuel_cut && t_e <= cv.ctt + 1e-9;
 
@@ -424,6 +522,7 @@ impl Prepared<'_> {
             this.engine.fuel_rate_at(&cv, t_e, st.deac) * dt
         };
 
+        st.dw_e = w_next - w_e;
         st.w_e = w_next;
         // The accelerator pedal as the maps read it: the share of the steady full-load torque.
         st.pedal = if full {
@@ -464,6 +563,7 @@ impl Conventional {
         demand: Demand,
         t_in_req: f64,
         t_avail: f64,
+        m_slip: Mass,
         out: &mut StepOut,
     ) -> f64 {
         let idle = self.engine.idle_speed_radps;
@@ -508,7 +608,7 @@ impl Conventional {
             w_next,
             t_e,
             t_clutch,
-            self.gearbox.input_inertia_kgm2,
+            m_slip,
             out,
         );
         w_next

@@ -21,8 +21,14 @@ pub(crate) struct Ctx {
     pub v: f64,
     /// Step (s).
     pub dt: f64,
-    /// Wheel radius (m).
-    pub r: f64,
+    /// Reciprocal of the wheel radius (1/m).
+    pub inv_r: f64,
+    /// Reciprocal of the step (1/s).
+    pub inv_dt: f64,
+    /// Final-drive input speed (rad/s) at the start of the step.
+    pub w_fd: f64,
+    /// Gearbox-input speed per vehicle speed in the gear (rad/m): k_g·k_fd/r.
+    pub kr: f64,
     /// Static mass plus wheel-side rotating inertia (wheels, final drive, gearbox output) over r² (kg).
     pub m_w: f64,
     /// Drag (or coastdown) force (N).
@@ -42,6 +48,8 @@ pub(crate) struct Ctx {
     pub gear: usize,
     /// Gearbox ratio.
     pub k_g: f64,
+    /// Overall ratio k_g·k_fd.
+    pub k_tot: f64,
     /// Accessory torque on the engine (N·m).
     pub t_acc: f64,
 }
@@ -60,6 +68,22 @@ impl Ctx {
         } else {
             0.0
         }
+    }
+}
+
+/// An equivalent mass (kg) and its reciprocal, worked out once per gear.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Mass {
+    /// The mass (kg).
+    pub m: f64,
+    /// 1 / m (1/kg).
+    pub inv: f64,
+}
+
+impl Mass {
+    /// The mass `m` with its reciprocal.
+    pub fn new(m: f64) -> Self {
+        Self { m, inv: 1.0 / m }
     }
 }
 
@@ -85,7 +109,8 @@ fn book_vehicle<const FULL: bool>(
     e.grade_j = c.f_grade * v_mid * c.dt;
     // Brake work is what the axle delivered beyond kinetic energy and road load: equal to
     // f_brake·v_mid·dt in a free step, and the holding remainder in a step that ends at rest.
-    e.brake_j = t_axle / c.r * v_mid * c.dt - e.vehicle_ke_j - e.drag_j - e.rolling_j - e.grade_j;
+    e.brake_j =
+        t_axle * c.inv_r * v_mid * c.dt - e.vehicle_ke_j - e.drag_j - e.rolling_j - e.grade_j;
 }
 
 /// Losses downstream of the gearbox input for input torque `t_in` at input speed `w_in`; returns
@@ -94,14 +119,15 @@ fn book_vehicle<const FULL: bool>(
 fn driveline(gb: &Gearbox, fd: &FinalDrive, c: &Ctx, w_in: f64, t_in: f64) -> (f64, f64, f64) {
     let l_gb = gb.loss_torque(c.gear, c.k_g, w_in, t_in);
     let t_fd_in = (t_in - l_gb) * c.k_g;
-    let l_fd = fd.loss_torque(fd.ratio * c.v / c.r, t_fd_in);
+    let l_fd = fd.loss_torque(c.w_fd, t_fd_in);
     (l_gb, l_fd, (t_fd_in - l_fd) * fd.ratio)
 }
 
 #[inline(always)]
-fn next_speed(c: &Ctx, m_eff: f64, t_axle: f64) -> f64 {
-    let f_brake = c.brake_for(t_axle / c.r);
-    let v_next = c.v + c.dt * (t_axle / c.r - f_brake - c.f_res()) / m_eff;
+fn next_speed(c: &Ctx, m_eff: Mass, t_axle: f64) -> f64 {
+    let f_axle = t_axle * c.inv_r;
+    let f_brake = c.brake_for(f_axle);
+    let v_next = c.v + c.dt * (f_axle - f_brake - c.f_res()) * m_eff.inv;
     if v_next > 0.0 {
         v_next
     } else {
@@ -111,7 +137,9 @@ fn next_speed(c: &Ctx, m_eff: f64, t_axle: f64) -> f64 {
 
 /// Rigid coupling: engine speed follows the wheels through the ratio, low-pass filtered with weight
 /// `alpha` during a shift (Eq 10; `alpha` = 1 outside shifts). `j_es` is the inertia turning at engine
-/// speed (engine, converter, gearbox input). Returns the engine speed at the end of the step.
+/// speed (engine, converter, gearbox input); `inv_m_locked` is 1 / (m_w + j_es·kr²), the reciprocal
+/// of the equivalent mass of the rigid driveline (Eq 17, 60), used outside shifts. Returns the
+/// engine speed at the end of the step.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(crate) fn rigid<const FULL: bool>(
@@ -122,34 +150,40 @@ pub(crate) fn rigid<const FULL: bool>(
     t_e: f64,
     j_es: f64,
     alpha: f64,
+    inv_m_locked: f64,
     out: &mut StepOut,
 ) -> f64 {
-    let k_tot = c.k_g * fd.ratio;
+    let k_tot = c.k_tot;
     let t_in_q = t_e - c.t_acc;
-    let w_kin = k_tot * c.v / c.r;
+    let w_kin = c.kr * c.v;
     let (l_gb, l_fd, t0) = driveline(gb, fd, c, w_kin, t_in_q);
-    // Axle torque is t0 − k_tot·J·(w_next − w_e)/dt with w_next = α·k_tot·v_next/r + (1−α)·w_e:
-    // linear in v_next, solved in closed form.
-    let a = c.m_w / c.dt + j_es * alpha * k_tot * k_tot / (c.r * c.r * c.dt);
+    // Axle torque is t0 − k_tot·J·(w_next − w_e)/dt with w_next = α·kr·v_next + (1−α)·w_e, so
+    // m_w·(v_next − v)/dt = t0/r − k_tot·J·(w_next − w_e)/(r·dt) − brake − road load is linear in
+    // v_next: (m_w + J·α·kr²)·v_next = m_w·v + J·α·kr·w_e + dt·(t0/r − brake − road load).
+    let f0 = t0 * c.inv_r;
     // With the demand's own equivalent mass, the brake force that meets the demand is t0/r − f_dem.
-    let f_brake = c.brake_for(t0 / c.r);
-    let b = c.m_w * c.v / c.dt + t0 / c.r + j_es * alpha * k_tot * w_e / (c.r * c.dt)
-        - f_brake
-        - c.f_res();
-    let v_next = (b / a).max(0.0);
-    let w_next = alpha * k_tot * v_next / c.r + (1.0 - alpha) * w_e;
-    let t_j = j_es * (w_next - w_e) / c.dt;
+    let f_brake = c.brake_for(f0);
+    let ja = j_es * alpha * c.kr;
+    let b = c.m_w * c.v + ja * w_e + c.dt * (f0 - f_brake - c.f_res());
+    let v_next = if alpha == 1.0 {
+        b * inv_m_locked
+    } else {
+        b / (c.m_w + ja * c.kr)
+    };
+    let v_next = v_next.max(0.0);
+    let w_next = alpha * c.kr * v_next + (1.0 - alpha) * w_e;
+    let t_j = j_es * (w_next - w_e) * c.inv_dt;
     let t_axle = t0 - t_j * k_tot;
     let w_mid = 0.5 * (w_e + w_next);
     out.engine_work_j = t_e * w_mid * c.dt;
     if FULL {
         let v_mid = 0.5 * (c.v + v_next);
-        let w_kin_mid = k_tot * v_mid / c.r;
+        let w_kin_mid = c.kr * v_mid;
         let e = &mut out.energy;
         e.accessory_j = c.t_acc * w_mid * c.dt;
         e.engine_inertia_j = t_j * w_mid * c.dt;
         e.gearbox_loss_j = l_gb * w_kin_mid * c.dt;
-        e.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
+        e.final_drive_loss_j = l_fd * (fd.ratio * v_mid * c.inv_r) * c.dt;
         // During a filtered shift the engine turns at another speed than the new gear implies: the
         // difference is slip of the shifting clutches.
         e.clutch_loss_j = (t_in_q - t_j - l_gb) * (w_mid - w_kin_mid) * c.dt;
@@ -159,7 +193,7 @@ pub(crate) fn rigid<const FULL: bool>(
 }
 
 /// Unlocked torque converter: engine (with impeller) and vehicle (with turbine) as two bodies.
-/// `t_e` is the engine torque, `j_e` the engine-side inertia, `j_ts` the turbine-side inertia.
+/// `t_e` is the engine torque; `m_slip` is m_w + J_ts·kr² with `J_ts` the turbine-side inertia.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(crate) fn converter<const FULL: bool>(
@@ -170,33 +204,32 @@ pub(crate) fn converter<const FULL: bool>(
     w_e: f64,
     w_next: f64,
     t_e: f64,
-    j_ts: f64,
+    m_slip: Mass,
     out: &mut StepOut,
 ) {
-    let k_tot = c.k_g * fd.ratio;
-    let w_t = k_tot * c.v / c.r;
+    let w_t = c.kr * c.v;
     let (t_imp, t_tur) = tc.coupling_torques(w_next, w_t);
     let (l_gb, l_fd, t_axle) = driveline(gb, fd, c, w_t, t_tur);
-    let m_eff = c.m_w + j_ts * k_tot * k_tot / (c.r * c.r);
-    let v_next = next_speed(c, m_eff, t_axle);
+    let v_next = next_speed(c, m_slip, t_axle);
     let w_mid = 0.5 * (w_e + w_next);
     out.engine_work_j = t_e * w_mid * c.dt;
     if FULL {
         let v_mid = 0.5 * (c.v + v_next);
-        let w_t_mid = k_tot * v_mid / c.r;
+        let w_t_mid = c.kr * v_mid;
         let e = &mut out.energy;
         e.accessory_j = c.t_acc * w_mid * c.dt;
         e.engine_inertia_j = (t_e - c.t_acc - t_imp) * w_mid * c.dt;
         e.converter_loss_j = (t_imp * w_mid - t_tur * w_t_mid) * c.dt;
         e.gearbox_loss_j = l_gb * w_t_mid * c.dt;
-        e.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
+        e.final_drive_loss_j = l_fd * (fd.ratio * v_mid * c.inv_r) * c.dt;
     }
     // The turbine-side inertia is part of m_eff, so its kinetic energy is in vehicle_ke_j.
-    book_vehicle::<FULL>(c, m_eff, t_axle, v_next, out);
+    book_vehicle::<FULL>(c, m_slip.m, t_axle, v_next, out);
 }
 
 /// Slipping launch clutch (DCT, manual): the engine runs at `w_next` set by the controller and the
-/// clutch passes torque `t_clutch` to the gearbox input. `j_cs` is the clutch-output-side inertia.
+/// clutch passes torque `t_clutch` to the gearbox input. `m_slip` is m_w + J_cs·kr² with `J_cs` the
+/// clutch-output-side inertia.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(crate) fn clutch_slip<const FULL: bool>(
@@ -207,25 +240,23 @@ pub(crate) fn clutch_slip<const FULL: bool>(
     w_next: f64,
     t_e: f64,
     t_clutch: f64,
-    j_cs: f64,
+    m_slip: Mass,
     out: &mut StepOut,
 ) {
-    let k_tot = c.k_g * fd.ratio;
-    let w_in = k_tot * c.v / c.r;
+    let w_in = c.kr * c.v;
     let (l_gb, l_fd, t_axle) = driveline(gb, fd, c, w_in, t_clutch);
-    let m_eff = c.m_w + j_cs * k_tot * k_tot / (c.r * c.r);
-    let v_next = next_speed(c, m_eff, t_axle);
+    let v_next = next_speed(c, m_slip, t_axle);
     let w_mid = 0.5 * (w_e + w_next);
     out.engine_work_j = t_e * w_mid * c.dt;
     if FULL {
         let v_mid = 0.5 * (c.v + v_next);
-        let w_in_mid = k_tot * v_mid / c.r;
+        let w_in_mid = c.kr * v_mid;
         let e = &mut out.energy;
         e.accessory_j = c.t_acc * w_mid * c.dt;
         e.engine_inertia_j = (t_e - c.t_acc - t_clutch) * w_mid * c.dt;
         e.clutch_loss_j = t_clutch * (w_mid - w_in_mid) * c.dt;
         e.gearbox_loss_j = l_gb * w_in_mid * c.dt;
-        e.final_drive_loss_j = l_fd * (fd.ratio * v_mid / c.r) * c.dt;
+        e.final_drive_loss_j = l_fd * (fd.ratio * v_mid * c.inv_r) * c.dt;
     }
-    book_vehicle::<FULL>(c, m_eff, t_axle, v_next, out);
+    book_vehicle::<FULL>(c, m_slip.m, t_axle, v_next, out);
 }

@@ -26,6 +26,15 @@ pub enum PowertrainState {
     Conventional(ConvState),
 }
 
+impl PowertrainState {
+    /// Equal to the bit (floats compared by their bits): a step from either gives the same result.
+    pub fn same_bits(&self, o: &Self) -> bool {
+        match (self, o) {
+            (PowertrainState::Conventional(a), PowertrainState::Conventional(b)) => a.same_bits(b),
+        }
+    }
+}
+
 /// What the vehicle-level controller is asked for in a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Demand {

@@ -6,7 +6,7 @@ pub mod trace;
 
 use crate::cycle::SampledCycle;
 use crate::error::{Error, Result};
-use crate::powertrain::{Demand, StepEnv};
+use crate::powertrain::{Demand, PowertrainState, Prepared, StepEnv, StepOut};
 use crate::vehicle::Vehicle;
 
 pub use summary::{CycleResult, EnergyBalance, ShiftCounts};
@@ -55,10 +55,14 @@ fn run<const FULL: bool>(
     let band = veh.driver.miss_band_mps;
     let la = cyc.look_ahead(veh.driver.lookahead_s);
     let mut v = vs.first().copied().unwrap_or(0.0);
+    let mut standstill = Standstill::default();
     let mut next_phase_change = 0;
     let steps = ts.windows(2).zip(vs.windows(2)).zip(gs).enumerate();
+    // Every step is the cycle's fixed step, except perhaps the last, which ends the cycle; taking the
+    // step itself rather than the difference of two times keeps it the same to the bit.
+    let last = n.saturating_sub(2);
     for (k, ((t, trace_v), &grade)) in steps {
-        let dt = t[1] - t[0];
+        let dt = if k < last { cyc.dt_s } else { t[1] - t[0] };
         let a = veh.driver.desired_acceleration(
             &mut drv,
             v,
@@ -67,7 +71,11 @@ fn run<const FULL: bool>(
             dt,
         );
         let env = StepEnv { v, grade, dt };
-        let out = pt.step::<FULL>(&mut st, Demand::Acceleration(a), &env);
+        let out = if v == 0.0 {
+            standstill.step::<FULL>(&pt, &mut st, a, &env)
+        } else {
+            pt.step::<FULL>(&mut st, Demand::Acceleration(a), &env)
+        };
         if !(out.v_next.is_finite()
             && out.fuel_kg.is_finite()
             && out.engine_speed_radps.is_finite())
@@ -106,6 +114,40 @@ fn run<const FULL: bool>(
         FULL,
     );
     Ok((result, trace))
+}
+
+/// The step at standstill, remembered: a vehicle waiting at a stop with its engine idling is at a
+/// fixed point of the step (the same state in, the same state and output out), and the step is a
+/// pure function of state and inputs. When the state and the inputs equal, to the bit, those of a
+/// step that left the state unchanged, that step's output is the answer; else the step runs. The
+/// results are bitwise those of running every step.
+#[derive(Default)]
+struct Standstill {
+    /// The fixed point: state, acceleration asked (bits), grade and step (bits), output.
+    fixed: Option<(PowertrainState, u64, u64, u64, StepOut)>,
+}
+
+impl Standstill {
+    #[inline(always)]
+    fn step<const FULL: bool>(
+        &mut self,
+        pt: &Prepared,
+        st: &mut PowertrainState,
+        a: f64,
+        env: &StepEnv,
+    ) -> StepOut {
+        let key = (a.to_bits(), env.grade.to_bits(), env.dt.to_bits());
+        if let Some((s, ka, kg, kd, out)) = &self.fixed {
+            if env.v.to_bits() == 0 && (*ka, *kg, *kd) == key && s.same_bits(st) {
+                return *out;
+            }
+        }
+        let before = *st;
+        let out = pt.step::<FULL>(st, Demand::Acceleration(a), env);
+        self.fixed = (env.v.to_bits() == 0 && st.same_bits(&before))
+            .then_some((before, key.0, key.1, key.2, out));
+        out
+    }
 }
 
 /// The error of a step that ended in a non-finite state (speed, engine speed, fuel); kept out of

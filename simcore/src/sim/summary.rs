@@ -7,8 +7,7 @@ use serde::Serialize;
 use crate::powertrain::StepOut;
 use crate::units::{L_PER_GAL, M_PER_MILE};
 
-/// Most gears a summary keeps time for.
-pub const MAX_GEARS: usize = 12;
+pub use crate::components::gearbox::MAX_GEARS;
 
 /// Energy flows over a cycle (J). `engine_work_j` equals the sum of the others up to the
 /// integration error (the energy balance). Booked only when asked for
