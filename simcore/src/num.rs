@@ -30,6 +30,11 @@ pub fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
     min(max(x, lo), hi)
 }
 
+/// Tolerance of the controllers' timers (s): a timer that has run for a threshold less this has
+/// run for the threshold. Summing a step of 0.1 s ten times gives 0.9999999999999999, not 1; a
+/// timer must not need an eleventh step for that.
+pub const TIMER_EPS_S: f64 = 1e-9;
+
 #[cfg(test)]
 mod tests {
     use super::{clamp, max, min};
@@ -60,8 +65,3 @@ mod tests {
         }
     }
 }
-
-/// Tolerance of the controllers' timers (s): a timer that has run for a threshold less this has
-/// run for the threshold. Summing a step of 0.1 s ten times gives 0.9999999999999999, not 1; a
-/// timer must not need an eleventh step for that.
-pub const TIMER_EPS_S: f64 = 1e-9;
