@@ -230,8 +230,9 @@ impl TorqueConverter {
             if !(next > lo && next < hi) {
                 next = 0.5 * (lo + hi);
             }
-            // Newton converges quadratically: a step this small leaves an error far below it.
-            if (next - w).abs() < 1e-6 {
+            // Newton converges quadratically: after a step under 1e-3 rad/s (0.01 rpm) the error
+            // left is orders of magnitude smaller.
+            if (next - w).abs() < 1e-3 {
                 w = next;
                 break;
             }

@@ -330,10 +330,13 @@ impl Prepared<'_> {
         let w_per_ratio = v * (kfd * self.consts.inv_r);
         let mut alpha = 1.0;
         let mut torque_factor = 1.0;
-        let gc = if self.cvt {
+        let cvt_gear;
+        let gc: &GearConst = if self.cvt {
             st.gear = 1;
-            self.consts
-                .gear(this.cvt_ratio(st, v, w_per_ratio, demand, body, dt))
+            cvt_gear = self
+                .consts
+                .gear(this.cvt_ratio(st, v, w_per_ratio, demand, body, dt));
+            &cvt_gear
         } else {
             let inp = ShiftInputs {
                 v,
@@ -359,7 +362,7 @@ impl Prepared<'_> {
                     alpha = dt / (tau + dt);
                 }
             }
-            self.gears[g.clamp(1, self.n_gears)]
+            &self.gears[g.clamp(1, self.n_gears)]
         };
         let k_g = gc.k_g;
         let w_kin = gc.kr * v;
@@ -478,15 +481,19 @@ impl Prepared<'_> {
                 w_n
             } else {
                 let w_t = w_kin;
-                let mut w_n =
-                    tc.solve_impeller_speed_from(w_e + st.dw_e, w_e, w_t, t_e - t_acc, j_e, dt);
-                if w_n < idle {
+                // The torque that holds the engine at idle over the step. The implicit balance
+                // J·(ω − ω₀)/dt = T_e − T_acc − T_impeller(ω) is increasing in ω, so with less
+                // torque than that its solution lies below idle, and the idle governor acts
+                // without the solve being needed first.
+                let hold = j_e * (idle - w_e) * inv_dt + t_acc + tc.coupling_torques(idle, w_t).0;
+                let w_n = if t_e < hold {
                     // Idle governor: raise torque to keep the engine at idle.
-                    let hold = j_e * (idle - w_e) / dt + t_acc + tc.coupling_torques(idle, w_t).0;
-                    t_e = num::min(num::max(t_e, hold), num::max(t_avail, 0.0));
+                    t_e = num::min(hold, num::max(t_avail, 0.0));
                     // Unless the engine cannot make the hold torque, the solution is idle.
-                    w_n = tc.solve_impeller_speed_from(idle, w_e, w_t, t_e - t_acc, j_e, dt);
-                }
+                    tc.solve_impeller_speed_from(idle, w_e, w_t, t_e - t_acc, j_e, dt)
+                } else {
+                    tc.solve_impeller_speed_from(w_e + st.dw_e, w_e, w_t, t_e - t_acc, j_e, dt)
+                };
                 coupling::converter::<FULL>(
                     tc,
                     &this.gearbox,

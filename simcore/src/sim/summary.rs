@@ -206,9 +206,13 @@ impl Accumulator {
         }
     }
 
+    /// Moves the running sums of the phase into its totals and the cycle's (the step adds to the
+    /// running sums only).
     fn flush_phase(&mut self) {
         self.phase_fuel_kg[self.phase] += self.phase_now_fuel_kg;
         self.phase_distance_m[self.phase] += self.phase_now_distance_m;
+        self.fuel_kg += self.phase_now_fuel_kg;
+        self.distance_m += self.phase_now_distance_m;
         self.phase_now_fuel_kg = 0.0;
         self.phase_now_distance_m = 0.0;
     }
@@ -232,8 +236,6 @@ impl Accumulator {
             self.positive_engine_work_j += o.engine_work_j;
         }
         let d = 0.5 * (v + o.v_next) * dt;
-        self.fuel_kg += o.fuel_kg;
-        self.distance_m += d;
         self.phase_now_fuel_kg += o.fuel_kg;
         self.phase_now_distance_m += d;
         if o.shift_started {
