@@ -56,6 +56,9 @@ impl Driver {
             // The trace stands still: stop now and hold (the brakes take the remainder).
             return -v / dt;
         }
-        (v_ahead - v) / self.lookahead_s + self.ki_per_s2 * st.error_integral_m
+        // A product with the reciprocal, worked out before the speed is known, keeps the division
+        // off the step's critical path.
+        let inv_lookahead = 1.0 / self.lookahead_s;
+        (v_ahead - v) * inv_lookahead + self.ki_per_s2 * st.error_integral_m
     }
 }

@@ -391,6 +391,8 @@ impl Prepared<'_> {
         let w_e = st.w_e;
         let t_acc = body.accessories.engine_torque(w_e);
         let cv = this.engine.curves(w_e);
+        // For the pedal at the end of the step, worked out now, off the critical path.
+        let inv_wot = 1.0 / num::max(cv.wot, 1.0);
         let inv_tr = match (&this.converter, st.locked) {
             (Some(tc), false) if w_e > 1.0 => 1.0 / tc.torque_ratio(w_kin / w_e),
             _ => 1.0,
@@ -535,7 +537,7 @@ impl Prepared<'_> {
         st.pedal = if full {
             1.0
         } else {
-            (t_e.max(0.0) / cv.wot.max(1.0)).min(1.0)
+            (t_e.max(0.0) * inv_wot).min(1.0)
         };
         out.engine_speed_radps = w_next;
         out.engine_torque_nm = t_e;
