@@ -161,11 +161,12 @@ impl DriveCycle {
         let steps = steps as usize;
         let mut time_s: Vec<f64> = (0..steps).map(|k| k as f64 * dt_s).collect();
         time_s.push(duration);
-        let speed_mps = time_s.iter().map(|&t| self.speed_at(t)).collect();
+        let speed_mps: Vec<f64> = time_s.iter().map(|&t| self.speed_at(t)).collect();
         let grade = time_s.iter().map(|&t| self.grade_at(t)).collect();
         Ok(SampledCycle {
             name: self.name.clone(),
             dt_s,
+            distance_m: trapezoid(&time_s, &speed_mps),
             time_s,
             speed_mps,
             grade,
@@ -271,6 +272,9 @@ pub struct SampledCycle {
     pub grade: Vec<f64>,
     /// Phases of the cycle, as in [`DriveCycle::phases`].
     pub phases: Vec<Phase>,
+    /// The trapezoidal distance of the points (m), worked out when the cycle was sampled (every
+    /// simulation over it reports it).
+    distance_m: f64,
 }
 
 /// A look-ahead offset on a sampled trace: `steps` whole steps plus `frac` of one.
@@ -300,9 +304,9 @@ impl SampledCycle {
         self.time_s.last().copied().unwrap_or(0.0)
     }
 
-    /// Distance (m): trapezoidal integral of speed over the points.
+    /// Distance (m): trapezoidal integral of speed over the points, as sampled.
     pub fn distance_m(&self) -> f64 {
-        trapezoid(&self.time_s, &self.speed_mps)
+        self.distance_m
     }
 
     /// A look-ahead time split once into whole steps and a fraction of a step, for

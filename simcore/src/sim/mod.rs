@@ -76,10 +76,9 @@ fn run<const FULL: bool>(
         } else {
             pt.step::<FULL>(&mut st, Demand::Acceleration(a), &env)
         };
-        if !(out.v_next.is_finite()
-            && out.fuel_kg.is_finite()
-            && out.engine_speed_radps.is_finite())
-        {
+        // One test for the three: a NaN or an infinity in any makes the sum non-finite (finite
+        // values as large as 1e308 would too, which is no state to go on from either).
+        if !(out.v_next + out.fuel_kg + out.engine_speed_radps).is_finite() {
             return Err(non_finite(
                 cyc,
                 k,

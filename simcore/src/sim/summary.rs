@@ -239,7 +239,6 @@ impl Accumulator {
         self.phase_now_fuel_kg += o.fuel_kg;
         self.phase_now_distance_m += d;
         if o.shift_started {
-            self.shifts.total += 1;
             if o.upshift {
                 self.shifts.up += 1;
             } else {
@@ -247,7 +246,6 @@ impl Accumulator {
             }
         }
         if o.v_next > 0.0 || v > 0.0 {
-            self.moving_s += dt;
             self.gear_s[(o.gear.max(1) - 1).min(MAX_GEARS - 1)] += dt;
             if o.locked {
                 self.locked_moving_s += dt;
@@ -289,6 +287,9 @@ impl Accumulator {
         energy: bool,
     ) -> CycleResult {
         self.flush_phase();
+        // Time moving is the sum of the time in each gear, and every shift is up or down.
+        self.moving_s = self.gear_s.iter().sum();
+        self.shifts.total = self.shifts.up + self.shifts.down;
         let fuel_l = self.fuel_kg / density * 1000.0;
         let km = self.distance_m / 1000.0;
         let mi = self.distance_m / M_PER_MILE;
