@@ -384,4 +384,22 @@ mod tests {
         let full = g.loss_torque(2, 0.0, 100.0, 100.0);
         assert!((g.loss_torque(2, 0.0, 0.5, 100.0) / full - 0.5).abs() < 0.05);
     }
+
+    #[test]
+    fn more_gears_than_the_step_keeps_constants_for_are_refused_by_name() {
+        let ratios: Vec<f64> = (0..13).map(|i| 5.0 - 0.3 * i as f64).collect();
+        let e = Gearbox::new(
+            "13AU",
+            GearboxKind::Automatic(AuLevel::Au),
+            ratios,
+            300.0,
+            3.3,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("ratios") && e.contains("at most 12 gears, got 13"),
+            "{e}"
+        );
+    }
 }
