@@ -69,6 +69,10 @@ impl WorkerService for WorkerSvc {
         check_hello(&hello)?;
         let session = self.next.fetch_add(1, Ordering::Relaxed);
         let (tx, rx) = mpsc::channel(SESSION_QUEUE.max(8 * hello.slots as usize + 128));
+        // The event loop holds the only strong sender: when it drops the session (a worker that
+        // does not read), the stream to the worker ends and the worker reconnects. This task keeps
+        // a weak one, to say why it closes a session.
+        let weak = tx.downgrade();
         tracing::debug!(session, ?peer, worker = %hello.worker_name, build = %hello.build, "hello");
         self.events
             .send(Event::Connected {
@@ -76,7 +80,7 @@ impl WorkerService for WorkerSvc {
                 worker: hello.worker_name.clone(),
                 slots: hello.slots,
                 held: hello.held,
-                tx: tx.clone(),
+                tx,
             })
             .await
             .map_err(|_| Status::unavailable("the head is stopping"))?;
@@ -89,10 +93,12 @@ impl WorkerService for WorkerSvc {
                     Err(status) => {
                         tracing::info!(session, code = ?status.code(), message = status.message(), "worker stream ended");
                         // Say why (an oversized or undecodable message), if the worker still listens.
-                        let _ = tx.try_send(Err(Status::new(
-                            status.code(),
-                            status.message().to_string(),
-                        )));
+                        if let Some(tx) = weak.upgrade() {
+                            let _ = tx.try_send(Err(Status::new(
+                                status.code(),
+                                status.message().to_string(),
+                            )));
+                        }
                         break;
                     }
                 };
@@ -109,7 +115,9 @@ impl WorkerService for WorkerSvc {
                     }
                     Err(reason) => {
                         tracing::warn!(session, ?peer, %reason, "malformed message: session closed");
-                        let _ = tx.try_send(Err(Status::invalid_argument(reason)));
+                        if let Some(tx) = weak.upgrade() {
+                            let _ = tx.try_send(Err(Status::invalid_argument(reason)));
+                        }
                         break;
                     }
                 }
