@@ -223,7 +223,7 @@ async fn session(
             })));
         }
     } else {
-        send_drained(st, &tx).await;
+        send_drained(st, &tx);
     }
     start_jobs(st, opts);
     let hb = Duration::from_millis(welcome.heartbeat_interval_ms.clamp(100, 60_000) as u64);
@@ -241,7 +241,7 @@ async fn session(
         tokio::select! {
             m = inbound.message() => match m {
                 Ok(Some(HeadMessage { body: Some(b) })) => {
-                    on_head(st, opts, b, &tx).await;
+                    on_head(st, opts, b, &tx);
                 }
                 Ok(Some(_)) => {}
                 Ok(None) => return SessionEnd::Lost("the head closed the session".into(), true),
@@ -284,7 +284,7 @@ fn end_for_status(s: tonic::Status, welcomed: bool) -> SessionEnd {
     }
 }
 
-async fn on_head(
+fn on_head(
     st: &mut State,
     opts: &WorkerOptions,
     b: head_message::Body,
@@ -323,7 +323,7 @@ async fn on_head(
                 }
             }
             if st.draining_since.is_some() {
-                send_drained(st, tx).await;
+                send_drained(st, tx);
             }
             start_jobs(st, opts);
         }
@@ -367,7 +367,7 @@ fn start_drain(st: &mut State, tx: Option<&mpsc::UnboundedSender<WorkerMessage>>
     }
 }
 
-async fn send_drained(st: &mut State, tx: &mpsc::UnboundedSender<WorkerMessage>) {
+fn send_drained(st: &mut State, tx: &mpsc::UnboundedSender<WorkerMessage>) {
     let returned: Vec<HeldLease> = st.queued.drain(..).map(|j| j.held()).collect();
     let _ = tx.send(wmsg(worker_message::Body::Drained(pb::Drained {
         returned,

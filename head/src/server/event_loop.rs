@@ -150,6 +150,12 @@ pub struct EventLoop {
     last_watch: Instant,
 }
 
+/// Most credits (jobs assigned and not yet answered) a worker of `slots` slots is granted: its
+/// slots, three times as many prefetched, and a margin.
+pub(crate) fn credit_cap(slots: u32) -> u32 {
+    slots.saturating_mul(4).saturating_add(64)
+}
+
 impl EventLoop {
     /// A loop with no run yet (one comes with `run` or a submission).
     pub fn new(opts: HeadOptions) -> Self {
@@ -382,7 +388,7 @@ impl EventLoop {
         let worker = info.worker.clone();
         let Some(run) = &mut self.run else {
             if let Inbound::Pull(n) = m {
-                info.credits = info.credits.saturating_add(n).min(info.slots * 4 + 64);
+                info.credits = info.credits.saturating_add(n).min(credit_cap(info.slots));
             }
             return;
         };
@@ -390,7 +396,7 @@ impl EventLoop {
         match m {
             Inbound::Heartbeat => {}
             Inbound::Pull(n) => {
-                info.credits = info.credits.saturating_add(n).min(info.slots * 4 + 64);
+                info.credits = info.credits.saturating_add(n).min(credit_cap(info.slots));
                 self.dispatch_all();
             }
             Inbound::Result {

@@ -22,9 +22,9 @@ use super::event_loop::{Event, Inbound};
 /// How long a new session may take to say hello.
 const HELLO_TIMEOUT: Duration = Duration::from_secs(10);
 /// Outgoing messages queued per session, at least. Credits bound what is queued to an assignment
-/// and an acknowledgement per job held, and the head grants a worker at most 4 x slots + 64
-/// credits, so a session's queue holds twice that. A worker that lets it fill up is not reading
-/// and is dropped.
+/// and an acknowledgement per job held, so a session's queue holds twice the worker's credit cap
+/// ([`super::event_loop::credit_cap`]). A worker that lets it fill up is not reading and is
+/// dropped.
 const SESSION_QUEUE: usize = 1024;
 /// Most leases a hello may present.
 const MAX_HELD: usize = 100_000;
@@ -68,7 +68,9 @@ impl WorkerService for WorkerSvc {
         };
         check_hello(&hello)?;
         let session = self.next.fetch_add(1, Ordering::Relaxed);
-        let (tx, rx) = mpsc::channel(SESSION_QUEUE.max(8 * hello.slots as usize + 128));
+        let (tx, rx) = mpsc::channel(
+            SESSION_QUEUE.max(2 * super::event_loop::credit_cap(hello.slots) as usize),
+        );
         // The event loop holds the only strong sender: when it drops the session (a worker that
         // does not read), the stream to the worker ends and the worker reconnects. This task keeps
         // a weak one, to say why it closes a session.

@@ -56,8 +56,7 @@ impl Driver {
             // The trace stands still: stop now and hold (the brakes take the remainder).
             return -v / dt;
         }
-        // A product with the reciprocal, worked out before the speed is known, keeps the division
-        // off the step's critical path.
+        // A product with the reciprocal (loop-invariant: the compiler hoists it out of the loop).
         let inv_lookahead = 1.0 / self.lookahead_s;
         (v_ahead - v) * inv_lookahead + self.ki_per_s2 * st.error_integral_m
     }

@@ -215,7 +215,7 @@ impl Conventional {
             consts,
             gears,
             n_gears,
-            m_w,
+            fd_per_r: kfd * (1.0 / r),
             f_brake_max: body.wheel.max_brake_torque_nm / r,
             t_traction_wheel: body.wheel.traction_force(m) * r,
             coastdown,
@@ -282,9 +282,8 @@ pub struct Prepared<'a> {
     gears: [GearConst; MAX_GEARS + 1],
     /// Gears of the box (at most `MAX_GEARS`).
     n_gears: usize,
-    /// Static mass plus the wheel-side rotating inertia (wheels, final drive, gearbox output) over
-    /// r² (kg), Eq 60, 74 and 17.
-    m_w: f64,
+    /// Final-drive input speed per vehicle speed k_fd/r (rad/m).
+    fd_per_r: f64,
     /// Largest brake force (N), Eq 58.
     f_brake_max: f64,
     /// Largest tractive force times the wheel radius (N·m).
@@ -309,9 +308,8 @@ impl Prepared<'_> {
         let body = self.body;
         let mut out = StepOut::default();
         let (v, dt) = (env.v, env.dt);
-        let inv_dt = 1.0 / dt;
+        let inv_dt = env.inv_dt;
         let r = body.wheel.radius_m;
-        let kfd = this.final_drive.ratio;
         let idle = this.engine.idle_speed_radps;
         let full = matches!(demand, Demand::FullThrottle);
 
@@ -324,10 +322,10 @@ impl Prepared<'_> {
         } else {
             body.wheel.rolling_force(v, m, cos_g)
         };
-        let m_w = self.m_w;
+        let m_w = self.consts.m_w;
 
         // Gear (or CVT ratio) selection.
-        let w_per_ratio = v * (kfd * self.consts.inv_r);
+        let w_per_ratio = v * self.fd_per_r;
         let mut alpha = 1.0;
         let mut torque_factor = 1.0;
         let cvt_gear;

@@ -64,6 +64,20 @@ pub struct StepEnv {
     pub grade: f64,
     /// Step (s).
     pub dt: f64,
+    /// 1 / `dt` (1/s).
+    pub inv_dt: f64,
+}
+
+impl StepEnv {
+    /// The environment of a step of `dt` at speed `v` on `grade`.
+    pub fn new(v: f64, grade: f64, dt: f64) -> Self {
+        Self {
+            v,
+            grade,
+            dt,
+            inv_dt: 1.0 / dt,
+        }
+    }
 }
 
 /// Energy flows of one step (J), booked only by a step asked for them (`FULL`, see

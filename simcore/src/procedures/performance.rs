@@ -85,11 +85,7 @@ fn full_pedal_run<const N: usize>(
     let mut next = 0;
     let pt = veh.powertrain.prepare(&veh.body);
     while t < MAX_TIME_S {
-        let out = pt.step::<false>(
-            &mut st,
-            Demand::FullThrottle,
-            &StepEnv { v, grade: 0.0, dt },
-        );
+        let out = pt.step::<false>(&mut st, Demand::FullThrottle, &StepEnv::new(v, 0.0, dt));
         if !out.v_next.is_finite() {
             return Err(Error::Performance {
                 test,

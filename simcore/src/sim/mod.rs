@@ -61,8 +61,14 @@ fn run<const FULL: bool>(
     // Every step is the cycle's fixed step, except perhaps the last, which ends the cycle; taking the
     // step itself rather than the difference of two times keeps it the same to the bit.
     let last = n.saturating_sub(2);
+    let inv_dt_fixed = 1.0 / cyc.dt_s;
     for (k, ((t, trace_v), &grade)) in steps {
-        let dt = if k < last { cyc.dt_s } else { t[1] - t[0] };
+        let (dt, inv_dt) = if k < last {
+            (cyc.dt_s, inv_dt_fixed)
+        } else {
+            let dt = t[1] - t[0];
+            (dt, 1.0 / dt)
+        };
         let a = veh.driver.desired_acceleration(
             &mut drv,
             v,
@@ -70,7 +76,12 @@ fn run<const FULL: bool>(
             cyc.speed_ahead_by(k, &la),
             dt,
         );
-        let env = StepEnv { v, grade, dt };
+        let env = StepEnv {
+            v,
+            grade,
+            dt,
+            inv_dt,
+        };
         let out = if v == 0.0 {
             standstill.step::<FULL>(&pt, &mut st, a, &env)
         } else {
