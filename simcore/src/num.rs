@@ -30,6 +30,46 @@ pub fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
     min(max(x, lo), hi)
 }
 
+/// [`clamp`] for an `x` that is nearly always inside `[lo, hi]`, as a branch rather than as
+/// `maxsd`/`minsd`. The step loop is bound by the latency of its chain of dependent operations
+/// (speed → demand → engine torque → axle force → speed); a `minsd` puts the bound's own chain (the
+/// full-load torque, read from the engine speed) on it, while a branch the processor predicts
+/// does not. The result is [`clamp`]'s, NaN included, except that `x` is returned as it is when
+/// inside (so a `-0.0` at a bound of `0.0` stays `-0.0`).
+#[inline(always)]
+pub fn clamp_rare(x: f64, lo: f64, hi: f64) -> f64 {
+    if x >= lo && x <= hi {
+        x
+    } else {
+        clamp_outside(x, lo, hi)
+    }
+}
+
+/// [`max`]`(x, lo)` for an `x` nearly always at least `lo`, as a branch (see [`clamp_rare`]); with
+/// a NaN `x`, `lo`, as [`max`].
+#[inline(always)]
+pub fn at_least_rare(x: f64, lo: f64) -> f64 {
+    if x >= lo {
+        x
+    } else {
+        max_outside(x, lo)
+    }
+}
+
+/// The rare branch of [`at_least_rare`].
+#[cold]
+#[inline(never)]
+fn max_outside(x: f64, lo: f64) -> f64 {
+    max(x, lo)
+}
+
+/// The rare branch of [`clamp_rare`], kept out of line so that the branch stays a branch.
+#[cold]
+#[inline(never)]
+fn clamp_outside(x: f64, lo: f64, hi: f64) -> f64 {
+    clamp(x, lo, hi)
+}
+
 /// Tolerance of the controllers' timers (s): a timer that has run for a threshold less this has
 /// run for the threshold. Summing a step of 0.1 s ten times gives 0.9999999999999999, not 1; a
 /// timer must not need an eleventh step for that.
@@ -37,7 +77,7 @@ pub const TIMER_EPS_S: f64 = 1e-9;
 
 #[cfg(test)]
 mod tests {
-    use super::{clamp, max, min};
+    use super::{at_least_rare, clamp, clamp_rare, max, min};
 
     #[test]
     fn agree_with_the_standard_library_without_nan() {
@@ -60,6 +100,13 @@ mod tests {
                     if b <= c {
                         assert_eq!(clamp(a, b, c), a.clamp(b, c));
                     }
+                    assert_eq!(at_least_rare(a, b), max(a, b));
+                    // The branch form agrees with `clamp` everywhere (lo > hi and NaN included).
+                    assert_eq!(clamp_rare(a, b, c), clamp(a, b, c), "{a} in [{b}, {c}]");
+                    assert_eq!(
+                        clamp_rare(f64::NAN, b, c).to_bits(),
+                        clamp(f64::NAN, b, c).to_bits()
+                    );
                 }
             }
         }

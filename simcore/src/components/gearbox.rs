@@ -310,6 +310,26 @@ impl Gearbox {
         (lo, hi)
     }
 
+    /// The loss of `gear` at input speed `w_in` as a line in the input torque, when the gear's
+    /// table is one (the automatic rule, [`GearLoss::Linear`]): `(a, b, t_max)` such that
+    /// [`Self::loss_torque`] is `a + b·|T_in|` for `|T_in| ≤ t_max`, the standstill blend included
+    /// (equal to rounding). `None` for other tables and for a CVT.
+    #[inline(always)]
+    pub fn loss_line(&self, gear: usize, w_in: f64) -> Option<(f64, f64, f64)> {
+        let Loss::Geared(t) = &self.loss else {
+            return None;
+        };
+        match &t[(gear.max(1) - 1).min(t.len() - 1)] {
+            GearLoss::Linear { ab, t_max } => {
+                let w = w_in.abs();
+                let [a, b] = ab.at(w);
+                let blend = w.min(1.0);
+                Some((a * blend, b * blend, *t_max))
+            }
+            GearLoss::Table(_) => None,
+        }
+    }
+
     /// Loss torque at the input shaft (N·m, ≥ 0) in `gear` (geared) or at `ratio` (CVT), Eq 14.
     #[inline(always)]
     pub fn loss_torque(&self, gear: usize, ratio: f64, w_in: f64, t_in: f64) -> f64 {

@@ -199,6 +199,7 @@ impl Conventional {
                 .map_or(0.0, |c| c.turbine_inertia_kgm2);
         let consts = GearConsts {
             kfd,
+            r,
             inv_r: 1.0 / r,
             m_w,
             j_es: self.j_engine_side_kgm2,
@@ -230,14 +231,14 @@ impl Conventional {
 struct GearConst {
     /// Gearbox ratio.
     k_g: f64,
-    /// Overall ratio k_g·k_fd.
-    k_tot: f64,
     /// Gearbox-input speed per vehicle speed k_tot/r (rad/m).
     kr: f64,
     /// 1 / (k_tot·η̂): wheel torque to gearbox-input torque when driving.
     inv_k_eta: f64,
-    /// η̂ / k_tot: the same when the wheels drive.
-    eta_over_k: f64,
+    /// r / (k_tot·η̂): wheel force to gearbox-input torque when driving (m).
+    r_inv_k_eta: f64,
+    /// r·η̂ / k_tot: the same when the wheels drive (m).
+    r_eta_over_k: f64,
     /// Equivalent mass of the rigid driveline, m_w + J_engine-side·kr² (Eq 17, 60).
     locked: Mass,
     /// Equivalent mass with the converter or clutch slipping, m_w + J_turbine-side·kr².
@@ -248,6 +249,7 @@ struct GearConst {
 #[derive(Debug, Clone, Copy)]
 struct GearConsts {
     kfd: f64,
+    r: f64,
     inv_r: f64,
     m_w: f64,
     j_es: f64,
@@ -261,10 +263,10 @@ impl GearConsts {
         let kr = k_tot * self.inv_r;
         GearConst {
             k_g,
-            k_tot,
             kr,
             inv_k_eta: 1.0 / (k_tot * ETA_ESTIMATE),
-            eta_over_k: ETA_ESTIMATE / k_tot,
+            r_inv_k_eta: self.r / (k_tot * ETA_ESTIMATE),
+            r_eta_over_k: self.r * ETA_ESTIMATE / k_tot,
             locked: Mass::new(self.m_w + self.j_es * kr * kr),
             slip: Mass::new(self.m_w + self.j_slip * kr * kr),
         }
@@ -327,7 +329,8 @@ impl Prepared<'_> {
         // Gear (or CVT ratio) selection.
         let w_per_ratio = v * self.fd_per_r;
         let mut alpha = 1.0;
-        let mut torque_factor = 1.0;
+        // Engine torque scale in a shift's torque hole (`None` outside shifts).
+        let mut torque_factor = None;
         let cvt_gear;
         let gc: &GearConst = if self.cvt {
             st.gear = 1;
@@ -353,7 +356,7 @@ impl Prepared<'_> {
                 out.upshift = g > from;
             }
             if let ShiftState::Shifting { elapsed_s, .. } = st.shift {
-                torque_factor = this.gearbox.shift.torque_factor(elapsed_s);
+                torque_factor = Some(this.gearbox.shift.torque_factor(elapsed_s));
                 // Eq 10: input speed low-pass filtered during shifts, but not in performance tests.
                 if !full {
                     let tau = this.gearbox.shift.speed_filter_tau_s;
@@ -392,14 +395,19 @@ impl Prepared<'_> {
         // For the pedal at the end of the step, worked out now, off the critical path.
         let inv_wot = 1.0 / num::max(cv.wot, 1.0);
         let inv_tr = match (&this.converter, st.locked) {
-            (Some(tc), false) if w_e > 1.0 => 1.0 / tc.torque_ratio(w_kin / w_e),
-            _ => 1.0,
+            (Some(tc), false) if w_e > 1.0 => Some(1.0 / tc.torque_ratio(w_kin / w_e)),
+            _ => None,
         };
-        let t_wheel = f_dem * r;
-        let t_in_req = if t_wheel >= 0.0 {
-            t_wheel * gc.inv_k_eta * inv_tr
+        // The wheel torque f_dem·r turned into a gearbox-input torque; the radius is in the gear's
+        // factors, so that the product is one multiplication on the step's chain.
+        let t_in_req = if f_dem >= 0.0 {
+            f_dem * gc.r_inv_k_eta
         } else {
-            t_wheel * gc.eta_over_k * inv_tr
+            f_dem * gc.r_eta_over_k
+        };
+        let (t_in_req, inv_tr) = match inv_tr {
+            Some(x) => (t_in_req * x, x),
+            None => (t_in_req, 1.0),
         };
         let t_req = t_in_req + t_acc;
         this.engine.update_turbo_at(
@@ -423,13 +431,20 @@ impl Prepared<'_> {
         // Traction control: the engine torque is held to what the tyres can pass to the road.
         let t_traction = self.t_traction_wheel * gc.inv_k_eta * inv_tr + t_acc;
         let t_top = num::max(num::min(t_avail, t_traction), t_min);
-        let mut t_e = if full {
-            t_top
+        // The request is nearly always within its bounds. A branch then keeps the bounds (read from
+        // the engine speed) off the step's chain of dependent operations (see `num::clamp_rare`),
+        // and the torque at the gearbox input is the request's own, t_in_req, not
+        // (t_in_req + t_acc) − t_acc.
+        let (mut t_e, mut t_in_q) = if !full && t_req >= t_min && t_req <= t_top {
+            (t_req, t_in_req)
         } else {
-            num::clamp(t_req, t_min, t_top)
+            bounded_request(full, t_req, t_min, t_top, t_acc)
         };
-        if t_e > 0.0 {
-            t_e *= torque_factor;
+        if let Some(f) = torque_factor {
+            if t_e > 0.0 {
+                t_e *= f;
+                t_in_q = t_e - t_acc;
+            }
         }
         let c = Ctx {
             v,
@@ -447,7 +462,6 @@ impl Prepared<'_> {
             f_brake_max: self.f_brake_max,
             gear: st.gear,
             k_g,
-            k_tot: gc.k_tot,
             t_acc,
         };
         let w_next = if st.locked {
@@ -456,7 +470,7 @@ impl Prepared<'_> {
                 &this.final_drive,
                 &c,
                 w_e,
-                t_e,
+                (t_e, t_in_q),
                 j_es,
                 alpha,
                 gc.locked.inv,
@@ -557,6 +571,20 @@ impl Prepared<'_> {
         out.idling = idling;
         out
     }
+}
+
+/// The engine torque and the gearbox-input torque (less the accessories) when the request is out of
+/// its bounds or the pedal is held down (`full`): kept out of line, so that the test before it
+/// stays a branch.
+#[cold]
+#[inline(never)]
+fn bounded_request(full: bool, t_req: f64, t_min: f64, t_top: f64, t_acc: f64) -> (f64, f64) {
+    let t_e = if full {
+        t_top
+    } else {
+        num::clamp(t_req, t_min, t_top)
+    };
+    (t_e, t_e - t_acc)
 }
 
 impl Conventional {

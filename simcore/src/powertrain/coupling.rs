@@ -48,8 +48,6 @@ pub(crate) struct Ctx {
     pub gear: usize,
     /// Gearbox ratio.
     pub k_g: f64,
-    /// Overall ratio k_g·k_fd.
-    pub k_tot: f64,
     /// Accessory torque on the engine (N·m).
     pub t_acc: f64,
 }
@@ -60,13 +58,19 @@ impl Ctx {
         self.f_drag + self.f_roll + self.f_grade
     }
 
-    /// Brake force (N) that brings the drive force `f_drive` down to the demand.
-    #[inline]
-    fn brake_for(&self, f_drive: f64) -> f64 {
-        if self.braking {
-            num::clamp(f_drive - self.f_dem, 0.0, self.f_brake_max)
+    /// The drive force `f_drive` (N) less the brake force that brings it down to the demand: the
+    /// demand itself when the brakes can meet it (nearly always), which takes the drive force off
+    /// the step's chain of dependent operations while braking.
+    #[inline(always)]
+    fn after_brakes(&self, f_drive: f64) -> f64 {
+        if !self.braking {
+            return f_drive;
+        }
+        let want = f_drive - self.f_dem;
+        if want >= 0.0 && want <= self.f_brake_max {
+            self.f_dem
         } else {
-            0.0
+            f_drive - num::clamp(want, 0.0, self.f_brake_max)
         }
     }
 }
@@ -87,13 +91,13 @@ impl Mass {
     }
 }
 
-/// Books the vehicle side of a step given the axle torque and the new speed; handles the stop
-/// (the brakes hold the vehicle at zero and take the remainder).
+/// Books the vehicle side of a step given the axle force (N, the axle torque over the wheel radius)
+/// and the new speed; handles the stop (the brakes hold the vehicle at zero and take the remainder).
 #[inline(always)]
 fn book_vehicle<const FULL: bool>(
     c: &Ctx,
     m_eff: f64,
-    t_axle: f64,
+    f_axle: f64,
     v_next: f64,
     out: &mut StepOut,
 ) {
@@ -109,8 +113,7 @@ fn book_vehicle<const FULL: bool>(
     e.grade_j = c.f_grade * v_mid * c.dt;
     // Brake work is what the axle delivered beyond kinetic energy and road load: equal to
     // f_brake·v_mid·dt in a free step, and the holding remainder in a step that ends at rest.
-    e.brake_j =
-        t_axle * c.inv_r * v_mid * c.dt - e.vehicle_ke_j - e.drag_j - e.rolling_j - e.grade_j;
+    e.brake_j = f_axle * v_mid * c.dt - e.vehicle_ke_j - e.drag_j - e.rolling_j - e.grade_j;
 }
 
 /// Losses downstream of the gearbox input for input torque `t_in` at input speed `w_in`; returns
@@ -123,19 +126,33 @@ fn driveline(gb: &Gearbox, fd: &FinalDrive, c: &Ctx, w_in: f64, t_in: f64) -> (f
     (l_gb, l_fd, (t_fd_in - l_fd) * fd.ratio)
 }
 
+/// The axle force (N) for gearbox-input torque `t_in` at input speed `w_in`: [`driveline`]'s axle
+/// torque over the wheel radius. When the gear's loss is a line in the torque (the automatic rule)
+/// it is worked out in a form through which `t_in` passes few dependent operations, the step's
+/// chain: with u = T_in − (a + b·|T_in|) the gearbox output over k_g, the final drive takes
+/// c0 + c1·k_g·|u| of k_g·u, and the force is (k_g·u − c0 − c1·k_g·|u|)·k_fd/r.
 #[inline(always)]
-fn next_speed(c: &Ctx, m_eff: Mass, t_axle: f64) -> f64 {
-    let f_axle = t_axle * c.inv_r;
-    let f_brake = c.brake_for(f_axle);
-    let v_next = c.v + c.dt * (f_axle - f_brake - c.f_res()) * m_eff.inv;
-    if v_next > 0.0 {
-        v_next
-    } else {
-        0.0
+fn axle_force(gb: &Gearbox, fd: &FinalDrive, c: &Ctx, w_in: f64, t_in: f64) -> f64 {
+    if let Some((a, b, t_max)) = gb.loss_line(c.gear, w_in) {
+        if t_in.abs() <= t_max {
+            let (c0, c1) = fd.loss_line(c.w_fd);
+            let u = (t_in - a) - b * t_in.abs();
+            let fd_r = fd.ratio * c.inv_r;
+            return (c.kr * u - c0 * fd_r) - (c1 * c.kr) * u.abs();
+        }
     }
+    driveline(gb, fd, c, w_in, t_in).2 * c.inv_r
 }
 
-/// Rigid coupling: engine speed follows the wheels through the ratio, low-pass filtered with weight
+/// The speed at the end of the step for axle force `f_axle` on equivalent mass `m_eff`.
+#[inline(always)]
+fn next_speed(c: &Ctx, m_eff: Mass, f_axle: f64) -> f64 {
+    let v_next = (c.v - c.dt * c.f_res() * m_eff.inv) + c.after_brakes(f_axle) * (c.dt * m_eff.inv);
+    num::at_least_rare(v_next, 0.0)
+}
+
+/// Rigid coupling (engine torque `t_e`, of which `t_in_q` reaches the gearbox input past the
+/// accessories): engine speed follows the wheels through the ratio, low-pass filtered with weight
 /// `alpha` during a shift (Eq 10; `alpha` = 1 outside shifts). `j_es` is the inertia turning at engine
 /// speed (engine, converter, gearbox input); `inv_m_locked` is 1 / (m_w + j_es·kr²), the reciprocal
 /// of the equivalent mass of the rigid driveline (Eq 17, 60), used outside shifts. Returns the
@@ -147,36 +164,35 @@ pub(crate) fn rigid<const FULL: bool>(
     fd: &FinalDrive,
     c: &Ctx,
     w_e: f64,
-    t_e: f64,
+    (t_e, t_in_q): (f64, f64),
     j_es: f64,
     alpha: f64,
     inv_m_locked: f64,
     out: &mut StepOut,
 ) -> f64 {
-    let k_tot = c.k_tot;
-    let t_in_q = t_e - c.t_acc;
     let w_kin = c.kr * c.v;
-    let (l_gb, l_fd, t0) = driveline(gb, fd, c, w_kin, t_in_q);
-    // Axle torque is t0 − k_tot·J·(w_next − w_e)/dt with w_next = α·kr·v_next + (1−α)·w_e, so
-    // m_w·(v_next − v)/dt = t0/r − k_tot·J·(w_next − w_e)/(r·dt) − brake − road load is linear in
-    // v_next: (m_w + J·α·kr²)·v_next = m_w·v + J·α·kr·w_e + dt·(t0/r − brake − road load).
-    let f0 = t0 * c.inv_r;
-    // With the demand's own equivalent mass, the brake force that meets the demand is t0/r − f_dem.
-    let f_brake = c.brake_for(f0);
+    // Axle force is f0 − kr·J·(w_next − w_e)/dt with w_next = α·kr·v_next + (1−α)·w_e, so
+    // m_w·(v_next − v)/dt = f0 − kr·J·(w_next − w_e)/dt − brake − road load is linear in v_next:
+    // (m_w + J·α·kr²)·v_next = m_w·v + J·α·kr·w_e + dt·(f0 − brake − road load).
+    let f0 = axle_force(gb, fd, c, w_kin, t_in_q);
+    // With the demand's own equivalent mass, the brake force that meets the demand is f0 − f_dem.
+    let f_drive = c.after_brakes(f0);
     let ja = j_es * alpha * c.kr;
-    let b = c.m_w * c.v + ja * w_e + c.dt * (f0 - f_brake - c.f_res());
-    let v_next = if alpha == 1.0 {
-        b * inv_m_locked
+    let inv_m = if alpha == 1.0 {
+        inv_m_locked
     } else {
-        b / (c.m_w + ja * c.kr)
+        1.0 / (c.m_w + ja * c.kr)
     };
-    let v_next = v_next.max(0.0);
+    // The terms known before the engine torque first, so that f0 meets one product and one sum.
+    let v_next = (c.m_w * c.v + ja * w_e - c.dt * c.f_res()) * inv_m + f_drive * (c.dt * inv_m);
+    let v_next = num::at_least_rare(v_next, 0.0);
     let w_next = alpha * c.kr * v_next + (1.0 - alpha) * w_e;
     let t_j = j_es * (w_next - w_e) * c.inv_dt;
-    let t_axle = t0 - t_j * k_tot;
+    let f_axle = f0 - t_j * c.kr;
     let w_mid = 0.5 * (w_e + w_next);
     out.engine_work_j = t_e * w_mid * c.dt;
     if FULL {
+        let (l_gb, l_fd, _) = driveline(gb, fd, c, w_kin, t_in_q);
         let v_mid = 0.5 * (c.v + v_next);
         let w_kin_mid = c.kr * v_mid;
         let e = &mut out.energy;
@@ -188,7 +204,7 @@ pub(crate) fn rigid<const FULL: bool>(
         // difference is slip of the shifting clutches.
         e.clutch_loss_j = (t_in_q - t_j - l_gb) * (w_mid - w_kin_mid) * c.dt;
     }
-    book_vehicle::<FULL>(c, c.m_w, t_axle, v_next, out);
+    book_vehicle::<FULL>(c, c.m_w, f_axle, v_next, out);
     w_next
 }
 
@@ -209,11 +225,12 @@ pub(crate) fn converter<const FULL: bool>(
 ) {
     let w_t = c.kr * c.v;
     let (t_imp, t_tur) = tc.coupling_torques(w_next, w_t);
-    let (l_gb, l_fd, t_axle) = driveline(gb, fd, c, w_t, t_tur);
-    let v_next = next_speed(c, m_slip, t_axle);
+    let f_axle = axle_force(gb, fd, c, w_t, t_tur);
+    let v_next = next_speed(c, m_slip, f_axle);
     let w_mid = 0.5 * (w_e + w_next);
     out.engine_work_j = t_e * w_mid * c.dt;
     if FULL {
+        let (l_gb, l_fd, _) = driveline(gb, fd, c, w_t, t_tur);
         let v_mid = 0.5 * (c.v + v_next);
         let w_t_mid = c.kr * v_mid;
         let e = &mut out.energy;
@@ -224,7 +241,7 @@ pub(crate) fn converter<const FULL: bool>(
         e.final_drive_loss_j = l_fd * (fd.ratio * v_mid * c.inv_r) * c.dt;
     }
     // The turbine-side inertia is part of m_eff, so its kinetic energy is in vehicle_ke_j.
-    book_vehicle::<FULL>(c, m_slip.m, t_axle, v_next, out);
+    book_vehicle::<FULL>(c, m_slip.m, f_axle, v_next, out);
 }
 
 /// Slipping launch clutch (DCT, manual): the engine runs at `w_next` set by the controller and the
@@ -244,11 +261,12 @@ pub(crate) fn clutch_slip<const FULL: bool>(
     out: &mut StepOut,
 ) {
     let w_in = c.kr * c.v;
-    let (l_gb, l_fd, t_axle) = driveline(gb, fd, c, w_in, t_clutch);
-    let v_next = next_speed(c, m_slip, t_axle);
+    let f_axle = axle_force(gb, fd, c, w_in, t_clutch);
+    let v_next = next_speed(c, m_slip, f_axle);
     let w_mid = 0.5 * (w_e + w_next);
     out.engine_work_j = t_e * w_mid * c.dt;
     if FULL {
+        let (l_gb, l_fd, _) = driveline(gb, fd, c, w_in, t_clutch);
         let v_mid = 0.5 * (c.v + v_next);
         let w_in_mid = c.kr * v_mid;
         let e = &mut out.energy;
@@ -258,5 +276,74 @@ pub(crate) fn clutch_slip<const FULL: bool>(
         e.gearbox_loss_j = l_gb * w_in_mid * c.dt;
         e.final_drive_loss_j = l_fd * (fd.ratio * v_mid * c.inv_r) * c.dt;
     }
-    book_vehicle::<FULL>(c, m_slip.m, t_axle, v_next, out);
+    book_vehicle::<FULL>(c, m_slip.m, f_axle, v_next, out);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{axle_force, driveline, Ctx};
+    use crate::components::final_drive::FinalDrive;
+    use crate::components::gearbox::{Gearbox, GearboxKind};
+    use crate::components::gearbox_loss::AuLevel;
+
+    const R6: [f64; 6] = [4.074, 2.4867, 1.6241, 1.135, 0.8487, 0.679];
+
+    fn ctx(gear: usize, k_g: f64, kfd: f64, r: f64, v: f64) -> Ctx {
+        Ctx {
+            v,
+            dt: 0.1,
+            inv_r: 1.0 / r,
+            inv_dt: 10.0,
+            w_fd: v * kfd / r,
+            kr: k_g * kfd / r,
+            m_w: 1700.0,
+            f_drag: 0.0,
+            f_roll: 0.0,
+            f_grade: 0.0,
+            f_dem: 0.0,
+            braking: false,
+            f_brake_max: 1e4,
+            gear,
+            k_g,
+            t_acc: 0.0,
+        }
+    }
+
+    /// The axle force in its short form (a line in the torque) is the driveline's axle torque over
+    /// the radius, to rounding, in every gear, driving and overrunning, at standstill and beyond the
+    /// table's torque range (where the general form is taken).
+    #[test]
+    fn axle_force_is_the_driveline_over_the_radius() {
+        let gb = Gearbox::new(
+            "6AU",
+            GearboxKind::Automatic(AuLevel::Au),
+            R6.to_vec(),
+            300.0,
+            3.3,
+        )
+        .unwrap();
+        let fd = FinalDrive::new(3.3).unwrap();
+        let r = 0.33;
+        let mut checked = 0;
+        for (i, &k_g) in R6.iter().enumerate() {
+            for v in [0.0, 0.01, 0.3, 2.0, 8.0, 17.5, 31.0, 45.0] {
+                let c = ctx(i + 1, k_g, 3.3, r, v);
+                let w_in = c.kr * v;
+                for t_in in [
+                    -120.0, -30.0, -2.0, -0.1, 0.0, 0.1, 1.5, 20.0, 95.0, 260.0, 900.0,
+                ] {
+                    let want = driveline(&gb, &fd, &c, w_in, t_in).2 * c.inv_r;
+                    let got = axle_force(&gb, &fd, &c, w_in, t_in);
+                    let scale = want.abs().max(1.0);
+                    assert!(
+                        (got - want).abs() <= 1e-12 * scale,
+                        "gear {} v {v} T {t_in}: {got} vs {want}",
+                        i + 1
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 6 * 8 * 11);
+    }
 }
