@@ -34,22 +34,22 @@ pub fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
 /// `maxsd`/`minsd`. The step loop is bound by the latency of its chain of dependent operations
 /// (speed → demand → engine torque → axle force → speed); a `minsd` puts the bound's own chain (the
 /// full-load torque, read from the engine speed) on it, while a branch the processor predicts
-/// does not. The result is [`clamp`]'s, NaN included, except that `x` is returned as it is when
-/// inside (so a `-0.0` at a bound of `0.0` stays `-0.0`).
+/// does not. The result is [`clamp`]'s to the bit, NaN and signed zeros included (at a bound, the
+/// branch taken is the rare one).
 #[inline(always)]
 pub fn clamp_rare(x: f64, lo: f64, hi: f64) -> f64 {
-    if x >= lo && x <= hi {
+    if x > lo && x < hi {
         x
     } else {
         clamp_outside(x, lo, hi)
     }
 }
 
-/// [`max`]`(x, lo)` for an `x` nearly always at least `lo`, as a branch (see [`clamp_rare`]); with
-/// a NaN `x`, `lo`, as [`max`].
+/// [`max`]`(x, lo)` for an `x` nearly always above `lo`, as a branch (see [`clamp_rare`]); the
+/// same to the bit as [`max`] (with a NaN `x` or `x` equal to `lo`, `lo`).
 #[inline(always)]
 pub fn at_least_rare(x: f64, lo: f64) -> f64 {
-    if x >= lo {
+    if x > lo {
         x
     } else {
         max_outside(x, lo)
@@ -100,13 +100,35 @@ mod tests {
                     if b <= c {
                         assert_eq!(clamp(a, b, c), a.clamp(b, c));
                     }
-                    assert_eq!(at_least_rare(a, b), max(a, b));
-                    // The branch form agrees with `clamp` everywhere (lo > hi and NaN included).
-                    assert_eq!(clamp_rare(a, b, c), clamp(a, b, c), "{a} in [{b}, {c}]");
-                    assert_eq!(
-                        clamp_rare(f64::NAN, b, c).to_bits(),
-                        clamp(f64::NAN, b, c).to_bits()
-                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn branch_forms_agree_with_the_plain_ones_to_the_bit() {
+        // Signed zeros and NaN included, and bounds in either order.
+        let xs = [
+            f64::NAN,
+            f64::NEG_INFINITY,
+            -3.5,
+            -1.0,
+            -0.0,
+            0.0,
+            0.5,
+            2.0,
+            f64::INFINITY,
+        ];
+        for &a in &xs {
+            for &b in &xs {
+                assert_eq!(
+                    at_least_rare(a, b).to_bits(),
+                    max(a, b).to_bits(),
+                    "{a} {b}"
+                );
+                for &c in &xs {
+                    let (x, y) = (clamp_rare(a, b, c), clamp(a, b, c));
+                    assert_eq!(x.to_bits(), y.to_bits(), "{a} in [{b}, {c}]");
                 }
             }
         }
