@@ -8,6 +8,7 @@
 #   CAFESIM_CRITERION_JSON  use this criterion estimates.json instead of running `cargo bench`
 #                           (the Rust bench is then NOT run; meant for testing the parsing)
 #   FASTSIM_RUNS            timed FASTSim runs (default 30)
+#   BENCH_ROUNDS            rounds of (cargo bench, FASTSim), reported as medians (default 3)
 #   FASTSIM_VENV            virtualenv for FASTSim (default $REPO/.venv-fastsim)
 #   FASTSIM_BASELINE        timing script (default $REPO/../shared/tools/fastsim_baseline.py)
 #   PYTHON                  interpreter used to create the venv and read JSON (default python3)
@@ -25,12 +26,14 @@ cd "$REPO"
 
 PYTHON="${PYTHON:-python3}"
 FASTSIM_RUNS="${FASTSIM_RUNS:-30}"
+ROUNDS="${BENCH_ROUNDS:-3}"
 FASTSIM_VENV="${FASTSIM_VENV:-$REPO/.venv-fastsim}"
 FASTSIM_BASELINE="${FASTSIM_BASELINE:-$REPO/../shared/tools/fastsim_baseline.py}"
 TARGET_DIR="${CARGO_TARGET_DIR:-$REPO/target}"
 
 command -v "$PYTHON" >/dev/null 2>&1 || die "$PYTHON not found (needed to create the FASTSim venv and read JSON)"
 [[ "$FASTSIM_RUNS" =~ ^[1-9][0-9]*$ ]] || die "FASTSIM_RUNS must be a positive integer, got '$FASTSIM_RUNS'"
+[[ "$ROUNDS" =~ ^[1-9][0-9]*$ ]] || die "BENCH_ROUNDS must be a positive integer, got '$ROUNDS'"
 if [[ -f "$FASTSIM_BASELINE" ]]; then FASTSIM_BASELINE="$(cd "$(dirname "$FASTSIM_BASELINE")" && pwd)/$(basename "$FASTSIM_BASELINE")"; fi
 [[ -f "$FASTSIM_BASELINE" ]] || die "FASTSim timing script not found at $FASTSIM_BASELINE
   (expected the shared tool at <repo>/../shared/tools/fastsim_baseline.py; set FASTSIM_BASELINE to override)"
@@ -79,19 +82,32 @@ if ! have_fastsim; then
     have_fastsim || die "fastsim $FASTSIM_VERSION still not importable from $venv_py after install"
 fi
 
-# ---------------------------------------------------------------- (b) cafesim criterion bench
+# ---------------------------------------------------------------- (b, c) rounds
+# Each round runs the criterion bench and then FASTSim. On a shared VM the host's load changes from
+# one minute to the next and may slow one side of a round only; the report gives the median over
+# the rounds of each side and of the rounds' ratios.
 if [[ -n "${CAFESIM_CRITERION_JSON:-}" ]]; then
-    crit_json="$CAFESIM_CRITERION_JSON"
-    log "CAFESIM_CRITERION_JSON set: NOT running cargo bench, reading $crit_json"
-    [[ -f "$crit_json" ]] || die "CAFESIM_CRITERION_JSON points to a missing file: $crit_json"
-else
+    [[ "$ROUNDS" == 1 ]] || log "CAFESIM_CRITERION_JSON set: one round only"
+    ROUNDS=1
+fi
+
+# Runs the criterion bench (or takes CAFESIM_CRITERION_JSON) and prints the path of its estimates.
+cafesim_round() {
+    local crit_json stamp
+    if [[ -n "${CAFESIM_CRITERION_JSON:-}" ]]; then
+        crit_json="$CAFESIM_CRITERION_JSON"
+        log "CAFESIM_CRITERION_JSON set: NOT running cargo bench, reading $crit_json"
+        [[ -f "$crit_json" ]] || die "CAFESIM_CRITERION_JSON points to a missing file: $crit_json"
+        echo "$crit_json"
+        return
+    fi
     command -v cargo >/dev/null 2>&1 || die "cargo not found"
     stamp="$TMPDIR_RUN/bench-start"
     touch "$stamp"
     warn_if_busy "before cargo bench"
-    echo
-    echo "== cafesim: cargo bench -p simcore --bench udds -- --noplot"
-    cargo bench -p simcore --bench udds -- --noplot || die "cargo bench -p simcore --bench udds failed"
+    echo >&2
+    echo "== cafesim: cargo bench -p simcore --bench udds -- --noplot" >&2
+    cargo bench -p simcore --bench udds -- --noplot >&2 || die "cargo bench -p simcore --bench udds failed"
     crit_json="$TARGET_DIR/criterion/$BENCH_ID/new/estimates.json"
     if [[ ! -f "$crit_json" ]]; then
         # Bench registered as a function inside a group: target/criterion/<group>/udds_midsize_0p1s/new/
@@ -107,43 +123,53 @@ else
         fi
     fi
     [[ "$crit_json" -nt "$stamp" ]] || die "$crit_json was not rewritten by this cargo bench run (stale result from an earlier run?)"
-fi
+    echo "$crit_json"
+}
 
-cafesim_ns="$("$PYTHON" - "$crit_json" <<'EOF'
-import json, math, sys
-path = sys.argv[1]
-try:
-    with open(path) as f:
-        v = json.load(f)["median"]["point_estimate"]
-except (OSError, ValueError, KeyError, TypeError) as e:
-    sys.exit(f"bench-vs-fastsim: error: cannot read .median.point_estimate from {path}: {e!r}")
-if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-    sys.exit(f"bench-vs-fastsim: error: bad .median.point_estimate in {path}: {v!r}")
-print(repr(float(v)))
-EOF
-)" || exit 1
+crit_files=()
+fs_files=()
+for ((round = 1; round <= ROUNDS; round++)); do
+    echo
+    echo "== round $round of $ROUNDS"
+    crit_json="$(cafesim_round)" || exit 1
+    cp "$crit_json" "$TMPDIR_RUN/criterion-$round.json"
+    crit_files+=("$TMPDIR_RUN/criterion-$round.json")
 
-# ---------------------------------------------------------------- (c) FASTSim baseline
-warn_if_busy "FASTSim"
-echo
-echo "== FASTSim: $venv_py $FASTSIM_BASELINE --kind conventional --runs $FASTSIM_RUNS --json"
-fs_json="$TMPDIR_RUN/fastsim.json"
-"$venv_py" "$FASTSIM_BASELINE" --kind conventional --runs "$FASTSIM_RUNS" --json >"$fs_json" \
-    || die "FASTSim baseline failed"
+    warn_if_busy "FASTSim"
+    echo
+    echo "== FASTSim: $venv_py $FASTSIM_BASELINE --kind conventional --runs $FASTSIM_RUNS --json"
+    fs_json="$TMPDIR_RUN/fastsim-$round.json"
+    "$venv_py" "$FASTSIM_BASELINE" --kind conventional --runs "$FASTSIM_RUNS" --json >"$fs_json" \
+        || die "FASTSim baseline failed"
+    fs_files+=("$fs_json")
+done
 
 # ---------------------------------------------------------------- (d) report
 echo
-"$PYTHON" - "$fs_json" "$cafesim_ns" "$crit_json" "$FASTSIM_VERSION" "$FASTSIM_RUNS" <<'EOF'
-import json, sys
-fs_path, cafesim_ns, crit_path, want_version, runs = sys.argv[1:6]
-with open(fs_path) as f:
-    fs = json.load(f)
-if fs.get("fastsim_version") != want_version:
-    sys.exit(f"bench-vs-fastsim: error: baseline ran fastsim {fs.get('fastsim_version')!r}, expected {want_version}")
-rows = [r for r in fs.get("results", []) if r.get("kind") == "conventional" and r.get("cycle") == "udds.csv"]
-if len(rows) != 1:
-    sys.exit(f"bench-vs-fastsim: error: expected one conventional/udds.csv row in the FASTSim output, got {len(rows)}")
-r = rows[0]
+"$PYTHON" - "$FASTSIM_VERSION" "$FASTSIM_RUNS" "$ROUNDS" "${crit_files[@]}" "${fs_files[@]}" <<'EOF'
+import json, math, statistics, sys
+want_version, runs, rounds = sys.argv[1], sys.argv[2], int(sys.argv[3])
+crit_paths, fs_paths = sys.argv[4:4 + rounds], sys.argv[4 + rounds:4 + 2 * rounds]
+
+def cafesim_ms(path):
+    try:
+        with open(path) as f:
+            v = json.load(f)["median"]["point_estimate"]
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        sys.exit(f"bench-vs-fastsim: error: cannot read .median.point_estimate from {path}: {e!r}")
+    if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+        sys.exit(f"bench-vs-fastsim: error: bad .median.point_estimate in {path}: {v!r}")
+    return float(v) / 1e6
+
+def fastsim_row(path):
+    with open(path) as f:
+        fs = json.load(f)
+    if fs.get("fastsim_version") != want_version:
+        sys.exit(f"bench-vs-fastsim: error: baseline ran fastsim {fs.get('fastsim_version')!r}, expected {want_version}")
+    rows = [r for r in fs.get("results", []) if r.get("kind") == "conventional" and r.get("cycle") == "udds.csv"]
+    if len(rows) != 1:
+        sys.exit(f"bench-vs-fastsim: error: expected one conventional/udds.csv row in the FASTSim output, got {len(rows)}")
+    return fs, rows[0]
 
 def fmt(ms: float) -> str:
     if ms >= 100: return f"{ms:.0f}"
@@ -151,14 +177,21 @@ def fmt(ms: float) -> str:
     if ms >= 1: return f"{ms:.2f}"
     return f"{ms:.3g}"
 
-x = float(cafesim_ns) / 1e6   # cafesim per-cycle median, ms
-y = float(r["median_ms"])     # FASTSim per-cycle median, ms
-ratio = y / x
+xs, ys, ratios = [], [], []
 print("== result (UDDS, midsize conventional; per-cycle medians)")
-print(f"cafesim  median: {fmt(x)} ms  ({float(cafesim_ns):.0f} ns; criterion, 0.1 s step; {crit_path})")
-print(f"FASTSim  median: {fmt(y)} ms  (min {fmt(r['min_ms'])} ms, {r['steps']} steps at 1 s, "
-      f"{r['per_step_us']:.2f} us/step; fastsim {fs['fastsim_version']}, {r['vehicle']}, {runs} runs)")
-print(f"ratio FASTSim/cafesim: {ratio:.3g}")
+for i, (cp, fp) in enumerate(zip(crit_paths, fs_paths), 1):
+    fs, r = fastsim_row(fp)
+    x, y = cafesim_ms(cp), float(r["median_ms"])
+    xs.append(x); ys.append(y); ratios.append(y / x)
+    print(f"round {i}: cafesim {fmt(x)} ms (criterion, 0.1 s step) | FASTSim {fmt(y)} ms "
+          f"(min {fmt(r['min_ms'])} ms, {r['steps']} steps at 1 s, {r['per_step_us']:.2f} us/step) "
+          f"| ratio {y / x:.3g}")
+x, y, ratio = statistics.median(xs), statistics.median(ys), statistics.median(ratios)
+print(f"cafesim  median: {fmt(x)} ms  (median of {rounds} round(s); fastest {fmt(min(xs))} ms, "
+      f"slowest {fmt(max(xs))} ms)")
+print(f"FASTSim  median: {fmt(y)} ms  (median of {rounds} round(s); fastsim {fs['fastsim_version']}, "
+      f"{r['vehicle']}, {runs} runs each)")
+print(f"ratio FASTSim/cafesim: {ratio:.3g}  (median of the rounds' ratios)")
 print()
 print("README row:")
 print(f"| UDDS, midsize conventional | cafesim 0.1 s step: {fmt(x)} ms "
