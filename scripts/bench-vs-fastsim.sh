@@ -186,12 +186,14 @@ for i, (cp, fp) in enumerate(zip(crit_paths, fs_paths), 1):
     print(f"round {i}: cafesim {fmt(x)} ms (criterion, 0.1 s step) | FASTSim {fmt(y)} ms "
           f"(min {fmt(r['min_ms'])} ms, {r['steps']} steps at 1 s, {r['per_step_us']:.2f} us/step) "
           f"| ratio {y / x:.3g}")
-x, y, ratio = statistics.median(xs), statistics.median(ys), statistics.median(ratios)
+x, y = statistics.median(xs), statistics.median(ys)
+ratio = y / x
 print(f"cafesim  median: {fmt(x)} ms  (median of {rounds} round(s); fastest {fmt(min(xs))} ms, "
       f"slowest {fmt(max(xs))} ms)")
 print(f"FASTSim  median: {fmt(y)} ms  (median of {rounds} round(s); fastsim {fs['fastsim_version']}, "
       f"{r['vehicle']}, {runs} runs each)")
-print(f"ratio FASTSim/cafesim: {ratio:.3g}  (median of the rounds' ratios)")
+print(f"ratio FASTSim/cafesim: {ratio:.3g}  (of the two medians; the rounds' own ratios have median "
+      f"{statistics.median(ratios):.3g}, range {min(ratios):.3g}-{max(ratios):.3g})")
 print()
 print("README row:")
 print(f"| UDDS, midsize conventional | cafesim 0.1 s step: {fmt(x)} ms "

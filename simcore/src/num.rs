@@ -3,6 +3,7 @@
 //! operands not known at compile time. The loop has no NaN to handle (a step ending in a non-finite
 //! state is refused), so these plain comparisons, one `maxsd` or `minsd` each, give the same values.
 //! With a NaN operand they return the second operand (`max`, `min`) or a bound (`clamp`).
+//! [`at_least_rare`] gives [`max`]'s result as a predicted branch instead, for the step's chain.
 
 /// The larger of `a` and `b`.
 #[inline(always)]
@@ -30,23 +31,10 @@ pub fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
     min(max(x, lo), hi)
 }
 
-/// [`clamp`] for an `x` that is nearly always inside `[lo, hi]`, as a branch rather than as
-/// `maxsd`/`minsd`. The step loop is bound by the latency of its chain of dependent operations
-/// (speed → demand → engine torque → axle force → speed); a `minsd` puts the bound's own chain (the
-/// full-load torque, read from the engine speed) on it, while a branch the processor predicts
-/// does not. The result is [`clamp`]'s to the bit, NaN and signed zeros included (at a bound, the
-/// branch taken is the rare one).
-#[inline(always)]
-pub fn clamp_rare(x: f64, lo: f64, hi: f64) -> f64 {
-    if x > lo && x < hi {
-        x
-    } else {
-        clamp_outside(x, lo, hi)
-    }
-}
-
-/// [`max`]`(x, lo)` for an `x` nearly always above `lo`, as a branch (see [`clamp_rare`]); the
-/// same to the bit as [`max`] (with a NaN `x` or `x` equal to `lo`, `lo`).
+/// [`max`]`(x, lo)` for an `x` nearly always above `lo`, as a branch rather than as `maxsd`. The step
+/// loop is bound by the latency of its chain of dependent operations (speed → demand → engine torque
+/// → axle force → speed); a `maxsd` is one more operation on it, a branch the processor predicts is
+/// none. The same to the bit as [`max`] (with a NaN `x`, or `x` equal to `lo`, `lo`).
 #[inline(always)]
 pub fn at_least_rare(x: f64, lo: f64) -> f64 {
     if x > lo {
@@ -63,13 +51,6 @@ fn max_outside(x: f64, lo: f64) -> f64 {
     max(x, lo)
 }
 
-/// The rare branch of [`clamp_rare`], kept out of line so that the branch stays a branch.
-#[cold]
-#[inline(never)]
-fn clamp_outside(x: f64, lo: f64, hi: f64) -> f64 {
-    clamp(x, lo, hi)
-}
-
 /// Tolerance of the controllers' timers (s): a timer that has run for a threshold less this has
 /// run for the threshold. Summing a step of 0.1 s ten times gives 0.9999999999999999, not 1; a
 /// timer must not need an eleventh step for that.
@@ -77,7 +58,7 @@ pub const TIMER_EPS_S: f64 = 1e-9;
 
 #[cfg(test)]
 mod tests {
-    use super::{at_least_rare, clamp, clamp_rare, max, min};
+    use super::{at_least_rare, clamp, max, min};
 
     #[test]
     fn agree_with_the_standard_library_without_nan() {
@@ -106,8 +87,8 @@ mod tests {
     }
 
     #[test]
-    fn branch_forms_agree_with_the_plain_ones_to_the_bit() {
-        // Signed zeros and NaN included, and bounds in either order.
+    fn the_branch_form_agrees_with_max_to_the_bit() {
+        // Signed zeros and NaN included.
         let xs = [
             f64::NAN,
             f64::NEG_INFINITY,
@@ -126,10 +107,6 @@ mod tests {
                     max(a, b).to_bits(),
                     "{a} {b}"
                 );
-                for &c in &xs {
-                    let (x, y) = (clamp_rare(a, b, c), clamp(a, b, c));
-                    assert_eq!(x.to_bits(), y.to_bits(), "{a} in [{b}, {c}]");
-                }
             }
         }
     }

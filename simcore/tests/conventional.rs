@@ -36,8 +36,10 @@ fn energy_balance_closes_on_every_cycle() {
         let (r, _) = run_cycle(&veh, c, 0.1, false).unwrap();
         let e = r.energy.expect("run_cycle books the energy flows");
         let rel = (e.engine_work_j - e.destinations_j()).abs() / e.engine_work_j.abs();
+        // Every flow is booked from the same step quantities as the engine work, so the balance
+        // closes to rounding, far inside the 1 % asked for (a flow booked twice or left out shows).
         assert!(
-            rel < 0.01,
+            rel < 1e-9,
             "{c}: engine work {} J vs destinations {} J ({:.3} %)",
             e.engine_work_j,
             e.destinations_j(),
@@ -168,7 +170,7 @@ fn dct_cvt_and_manual_run_the_two_cycle_procedure() {
         );
         let e = r.udds.energy.expect("run_two_cycle books the energy flows");
         assert!(
-            (e.engine_work_j - e.destinations_j()).abs() / e.engine_work_j < 0.01,
+            (e.engine_work_j - e.destinations_j()).abs() / e.engine_work_j < 1e-9,
             "{t}: energy balance"
         );
         // Within 25 % of the automatic: the same engine and body, another box.

@@ -431,11 +431,11 @@ impl Prepared<'_> {
         // Traction control: the engine torque is held to what the tyres can pass to the road.
         let t_traction = self.t_traction_wheel * gc.inv_k_eta * inv_tr + t_acc;
         let t_top = num::max(num::min(t_avail, t_traction), t_min);
-        // The request is nearly always strictly within its bounds (at a bound, the rare branch is
-        // taken, which gives the same torque). A branch then keeps the bounds (read from
-        // the engine speed) off the step's chain of dependent operations (see `num::clamp_rare`),
-        // and the torque at the gearbox input is the request's own, t_in_req, not
-        // (t_in_req + t_acc) − t_acc.
+        // The request is nearly always strictly within its bounds; then it is the torque, as
+        // `num::clamp` would give (at a bound, the rare branch gives clamp's own result). A branch
+        // the processor predicts keeps the bounds (read from the engine speed) off the step's chain
+        // of dependent operations, where `minsd`/`maxsd` would put them, and the torque at the
+        // gearbox input is the request's own, t_in_req, not (t_in_req + t_acc) − t_acc.
         let (mut t_e, mut t_in_q) = if !full && t_req > t_min && t_req < t_top {
             (t_req, t_in_req)
         } else {

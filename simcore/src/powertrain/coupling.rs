@@ -128,9 +128,11 @@ fn driveline(gb: &Gearbox, fd: &FinalDrive, c: &Ctx, w_in: f64, t_in: f64) -> (f
 
 /// The axle force (N) for gearbox-input torque `t_in` at input speed `w_in`: [`driveline`]'s axle
 /// torque over the wheel radius. When the gear's loss is a line in the torque (the automatic rule)
-/// it is worked out in a form through which `t_in` passes few dependent operations, the step's
-/// chain: with u = T_in − (a + b·|T_in|) the gearbox output over k_g, the final drive takes
-/// c0 + c1·k_g·|u| of k_g·u, and the force is (k_g·u − c0 − c1·k_g·|u|)·k_fd/r.
+/// and `|t_in|` is within the line's range, it is worked out in a form through which `t_in` passes
+/// few dependent operations, the step's chain: with u = T_in − (a + b·|T_in|) the gearbox output
+/// over k_g, the final drive takes c0 + c1·k_g·|u| of k_g·u, and the force is
+/// (k_g·u − c0 − c1·k_g·|u|)·k_fd/r. Otherwise (a CVT, a loss table, a torque beyond the range,
+/// NaN) it is [`driveline`]'s.
 #[inline(always)]
 fn axle_force(gb: &Gearbox, fd: &FinalDrive, c: &Ctx, w_in: f64, t_in: f64) -> f64 {
     if let Some((a, b, t_max)) = gb.loss_line(c.gear, w_in) {
@@ -201,8 +203,9 @@ pub(crate) fn rigid<const FULL: bool>(
         e.gearbox_loss_j = l_gb * w_kin_mid * c.dt;
         e.final_drive_loss_j = l_fd * (fd.ratio * v_mid * c.inv_r) * c.dt;
         // During a filtered shift the engine turns at another speed than the new gear implies: the
-        // difference is slip of the shifting clutches.
-        e.clutch_loss_j = (t_in_q - t_j - l_gb) * (w_mid - w_kin_mid) * c.dt;
+        // difference is slip of the shifting clutches, which pass the torque left after the
+        // inertia, t_in_q − t_j (the gearbox loss is taken after them, at the gearbox speed).
+        e.clutch_loss_j = (t_in_q - t_j) * (w_mid - w_kin_mid) * c.dt;
     }
     book_vehicle::<FULL>(c, c.m_w, f_axle, v_next, out);
     w_next
@@ -284,7 +287,7 @@ mod tests {
     use super::{axle_force, driveline, Ctx};
     use crate::components::final_drive::FinalDrive;
     use crate::components::gearbox::{Gearbox, GearboxKind};
-    use crate::components::gearbox_loss::AuLevel;
+    use crate::components::gearbox_loss::{AuLevel, CvtKind};
 
     const R6: [f64; 6] = [4.074, 2.4867, 1.6241, 1.135, 0.8487, 0.679];
 
@@ -322,28 +325,71 @@ mod tests {
             3.3,
         )
         .unwrap();
+        // Physical road load, and coastdown input (the final drive's spin loss is then in the
+        // coastdown curve).
         let fd = FinalDrive::new(3.3).unwrap();
+        let mut fd_coastdown = fd;
+        fd_coastdown.spin_in_road_load = true;
         let r = 0.33;
         let mut checked = 0;
-        for (i, &k_g) in R6.iter().enumerate() {
-            for v in [0.0, 0.01, 0.3, 2.0, 8.0, 17.5, 31.0, 45.0] {
-                let c = ctx(i + 1, k_g, 3.3, r, v);
-                let w_in = c.kr * v;
-                for t_in in [
-                    -120.0, -30.0, -2.0, -0.1, 0.0, 0.1, 1.5, 20.0, 95.0, 260.0, 900.0,
-                ] {
-                    let want = driveline(&gb, &fd, &c, w_in, t_in).2 * c.inv_r;
-                    let got = axle_force(&gb, &fd, &c, w_in, t_in);
-                    let scale = want.abs().max(1.0);
-                    assert!(
-                        (got - want).abs() <= 1e-12 * scale,
-                        "gear {} v {v} T {t_in}: {got} vs {want}",
-                        i + 1
-                    );
-                    checked += 1;
+        for fd in [fd, fd_coastdown] {
+            for (i, &k_g) in R6.iter().enumerate() {
+                // The hot automatic's gears are lines up to their torque range.
+                let (_, _, t_max) = gb.loss_line(i + 1, 100.0).expect("a line");
+                for v in [0.0, 0.01, 0.3, 2.0, 8.0, 17.5, 31.0, 45.0] {
+                    let c = ctx(i + 1, k_g, 3.3, r, v);
+                    let w_in = c.kr * v;
+                    for t_in in [
+                        -120.0,
+                        -30.0,
+                        -2.0,
+                        -0.1,
+                        0.0,
+                        0.1,
+                        1.5,
+                        20.0,
+                        95.0,
+                        260.0,
+                        0.999 * t_max,
+                        2.0 * t_max,
+                    ] {
+                        let want = driveline(&gb, &fd, &c, w_in, t_in).2 * c.inv_r;
+                        let got = axle_force(&gb, &fd, &c, w_in, t_in);
+                        let scale = want.abs().max(1.0);
+                        assert!(
+                            (got - want).abs() <= 1e-12 * scale,
+                            "gear {} v {v} T {t_in}: {got} vs {want}",
+                            i + 1
+                        );
+                        checked += 1;
+                    }
                 }
             }
         }
-        assert_eq!(checked, 6 * 8 * 11);
+        assert_eq!(checked, 2 * 6 * 8 * 12);
+    }
+
+    /// A DCT's loss table and a CVT's loss model are no lines: their axle force is the driveline's.
+    #[test]
+    fn other_gearboxes_take_the_general_driveline() {
+        let dct = Gearbox::new("6DCT", GearboxKind::Dct, R6.to_vec(), 300.0, 3.3).unwrap();
+        let cvt = Gearbox::new(
+            "CVT",
+            GearboxKind::Cvt(CvtKind::Cvt),
+            vec![2.6, 0.45],
+            300.0,
+            3.3,
+        )
+        .unwrap();
+        for gb in [&dct, &cvt] {
+            for w in [0.0, 50.0, 300.0] {
+                assert!(gb.loss_line(1, w).is_none(), "{} at {w} rad/s", gb.name);
+            }
+        }
+        let fd = FinalDrive::new(3.3).unwrap();
+        let c = ctx(2, R6[1], 3.3, 0.33, 12.0);
+        let w_in = c.kr * c.v;
+        let want = driveline(&dct, &fd, &c, w_in, 80.0).2 * c.inv_r;
+        assert_eq!(axle_force(&dct, &fd, &c, w_in, 80.0), want);
     }
 }
