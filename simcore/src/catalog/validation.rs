@@ -2,7 +2,6 @@
 //! (Table 3) and of Argonne's simulation of the 10-speed pickup (Table 4), by cycle and gear pair.
 //! Both tables count upshift events: their columns are upshift pairs, and the 1-3 count equals the
 //! number of launches of each cycle. As printed, Table 4's highway and US06 pairs add up to 14
-//! and 45 while its totals say 13 and 46; both are kept as printed. As printed, Table 4's highway and US06 pairs add up to 14
 //! and 45 while its totals say 13 and 46; both are kept as printed.
 
 use serde::Serialize;
