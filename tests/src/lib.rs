@@ -119,6 +119,19 @@ pub const FAST_LEASES: [&str; 6] = [
     "1.5",
 ];
 
+/// Worker arguments for the fake runner: each execution takes `delay_ms` and is written to the
+/// attempts log `log`.
+pub fn fake_runner<'a>(log: &'a str, delay_ms: &'a str) -> Vec<&'a str> {
+    vec![
+        "--runner",
+        "fake",
+        "--fake-delay-ms",
+        delay_ms,
+        "--attempts-log",
+        log,
+    ]
+}
+
 /// A harness with a study file written, and where its run keeps its data and attempts log.
 pub struct Setup {
     /// The harness.

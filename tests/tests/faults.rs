@@ -8,21 +8,12 @@ use std::collections::HashSet;
 use std::path::Path;
 use std::time::Duration;
 
-use cafesim_tests::{acknowledged, serial, wait_for, Attempts, Harness, Setup, FAST_LEASES};
+use cafesim_tests::{
+    acknowledged, fake_runner, serial, wait_for, Attempts, Harness, Setup, FAST_LEASES,
+};
 
 const EXE: &str = env!("CARGO_BIN_EXE_cafesim-under-test");
 const DEMO: &str = include_str!("../../studies/demo.toml");
-
-fn fake<'a>(log: &'a str, delay_ms: &'a str) -> Vec<&'a str> {
-    vec![
-        "--runner",
-        "fake",
-        "--fake-delay-ms",
-        delay_ms,
-        "--attempts-log",
-        log,
-    ]
-}
 
 fn ends(log: &Path) -> usize {
     Attempts::read(log).events("end").count()
@@ -60,10 +51,10 @@ fn s1_a_worker_killed_mid_run_its_jobs_run_elsewhere_and_every_result_is_stored_
     } = Harness::with_study(EXE, "demo.toml", DEMO);
     let (mut head, url) = h.head(&data, Some(&study), 0, &FAST_LEASES);
     // w1 runs 20 jobs, then its next executions stall: it is certainly mid-job when killed.
-    let mut w1_args = fake(&log_s, "25");
+    let mut w1_args = fake_runner(&log_s, "25");
     w1_args.extend(["--fake-stall-after", "20"]);
     let mut w1 = h.worker(&url, "w1", &w1_args, None);
-    let _w2 = h.worker(&url, "w2", &fake(&log_s, "25"), None);
+    let _w2 = h.worker(&url, "w2", &fake_runner(&log_s, "25"), None);
     assert!(wait_for(Duration::from_secs(30), || starts_of(&log, "w1") > 20));
     w1.kill9();
     let st = head.expect_exit(Duration::from_secs(120));
@@ -106,10 +97,10 @@ fn s3_a_worker_frozen_past_its_lease_and_resumed_leaves_one_result_per_job() {
     } = Harness::with_study(EXE, "demo.toml", DEMO);
     let (mut head, url) = h.head(&data, Some(&study), 0, &FAST_LEASES);
     // w1 runs 20 jobs; its later executions take 2.5 s, so it is frozen mid-job.
-    let mut w1_args = fake(&log_s, "40");
+    let mut w1_args = fake_runner(&log_s, "40");
     w1_args.extend(["--fake-stall-after", "20", "--fake-stall-ms", "2500"]);
     let mut w1 = h.worker(&url, "w1", &w1_args, None);
-    let _w2 = h.worker(&url, "w2", &fake(&log_s, "40"), None);
+    let _w2 = h.worker(&url, "w2", &fake_runner(&log_s, "40"), None);
     assert!(wait_for(Duration::from_secs(30), || starts_of(&log, "w1") > 20));
     w1.signal("-STOP");
     // Well past the 1.5 s TTL: w1's leases expire and w2 runs those jobs.
@@ -148,8 +139,8 @@ fn s4_the_head_killed_and_restarted_resumes_loses_nothing_acknowledged_and_rerun
     } = Harness::with_study(EXE, "demo.toml", DEMO);
     let port = Harness::free_port();
     let (mut head, url) = h.head(&data, Some(&study), port, &FAST_LEASES);
-    let mut w1 = h.worker(&url, "w1", &fake(&log_s, "20"), None);
-    let mut w2 = h.worker(&url, "w2", &fake(&log_s, "20"), None);
+    let mut w1 = h.worker(&url, "w1", &fake_runner(&log_s, "20"), None);
+    let mut w2 = h.worker(&url, "w2", &fake_runner(&log_s, "20"), None);
     assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 100));
     head.kill9();
     // What the workers saw acknowledged before the crash must all be in the store.
@@ -218,7 +209,12 @@ fn s11_a_worker_with_a_wrong_token_is_refused_and_gets_no_work() {
         log_s,
     } = Harness::with_study(EXE, "demo.toml", DEMO);
     let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
-    let mut bad = h.worker(&url, "intruder", &fake(&log_s, "1"), Some("not-the-token"));
+    let mut bad = h.worker(
+        &url,
+        "intruder",
+        &fake_runner(&log_s, "1"),
+        Some("not-the-token"),
+    );
     let s = bad.expect_exit(Duration::from_secs(30));
     assert!(!s.success());
     assert!(bad.log().contains("Unauthenticated"), "{}", bad.log());
@@ -231,7 +227,7 @@ fn s11_a_worker_with_a_wrong_token_is_refused_and_gets_no_work() {
     };
     assert!(!st.success() && err.contains("token"), "{err}");
     // Then a worker with the token runs the whole study; the intruder ran nothing.
-    let _good = h.worker(&url, "w1", &fake(&log_s, "1"), None);
+    let _good = h.worker(&url, "w1", &fake_runner(&log_s, "1"), None);
     let st = head.expect_exit(Duration::from_secs(60));
     assert!(st.success(), "{}", head.log());
     let a = Attempts::read(&log);
@@ -278,7 +274,7 @@ fn s13_a_bad_study_is_refused_before_anything_is_dispatched_or_stored() {
     assert!(out.contains("288 variants, 16 references"), "{out}");
     let log = h.path("attempts.log");
     let log_s = log.display().to_string();
-    let _w = h.worker(&url, "w1", &fake(&log_s, "1"), None);
+    let _w = h.worker(&url, "w1", &fake_runner(&log_s, "1"), None);
     let st = head.expect_exit(Duration::from_secs(60));
     assert!(st.success(), "{}", head.log());
     assert_exactly_once(&h, &data, 288);
@@ -296,7 +292,7 @@ fn a_failing_reference_blocks_its_dependents_and_the_run_ends_with_a_failure_rep
     } = Harness::with_study(EXE, "demo.toml", DEMO);
     let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
     let failing = "pickup/base/conv/eng19/6AU/MR3/AERO0/ROLL0";
-    let mut args = fake(&log_s, "1");
+    let mut args = fake_runner(&log_s, "1");
     args.extend(["--fake-fail", failing]);
     let _w1 = h.worker(&url, "w1", &args, None);
     let _w2 = h.worker(&url, "w2", &args, None);
@@ -343,8 +339,8 @@ fn a_worker_given_sigterm_drains_hands_back_its_queue_and_exits_cleanly() {
         log_s,
     } = Harness::with_study(EXE, "demo.toml", DEMO);
     let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
-    let mut w1 = h.worker(&url, "w1", &fake(&log_s, "20"), None);
-    let _w2 = h.worker(&url, "w2", &fake(&log_s, "20"), None);
+    let mut w1 = h.worker(&url, "w1", &fake_runner(&log_s, "20"), None);
+    let _w2 = h.worker(&url, "w2", &fake_runner(&log_s, "20"), None);
     assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 30));
     w1.signal("-TERM");
     let s = w1.expect_exit(Duration::from_secs(30));
@@ -391,7 +387,7 @@ fn s14_a_missing_damaged_or_foreign_store_is_refused_and_nothing_is_deleted() {
     let log = h.path("attempts.log");
     let log_s = log.display().to_string();
     let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
-    let _w = h.worker(&url, "w1", &fake(&log_s, "1"), None);
+    let _w = h.worker(&url, "w1", &fake_runner(&log_s, "1"), None);
     assert!(head.expect_exit(Duration::from_secs(60)).success());
     // Another study's store is refused.
     let other = h.write(
@@ -446,8 +442,8 @@ fn s15_with_every_worker_lost_the_run_waits_and_resumes_when_workers_return() {
         log_s,
     } = Harness::with_study(EXE, "demo.toml", DEMO);
     let (mut head, url) = h.head(&data, Some(&study), 0, &FAST_LEASES);
-    let mut w1 = h.worker(&url, "w1", &fake(&log_s, "20"), None);
-    let mut w2 = h.worker(&url, "w2", &fake(&log_s, "20"), None);
+    let mut w1 = h.worker(&url, "w1", &fake_runner(&log_s, "20"), None);
+    let mut w2 = h.worker(&url, "w2", &fake_runner(&log_s, "20"), None);
     assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 40));
     w1.kill9();
     w2.kill9();
@@ -462,7 +458,7 @@ fn s15_with_every_worker_lost_the_run_waits_and_resumes_when_workers_return() {
         "{}",
         head.log()
     );
-    let _w3 = h.worker(&url, "w3", &fake(&log_s, "1"), None);
+    let _w3 = h.worker(&url, "w3", &fake_runner(&log_s, "1"), None);
     let st = head.expect_exit(Duration::from_secs(60));
     assert!(st.success(), "{}", head.log());
     assert_exactly_once(&h, &data, 288);
@@ -480,7 +476,7 @@ fn an_operator_watches_and_cancels_a_run_which_resumes_on_the_next_start() {
     } = Harness::with_study(EXE, "demo.toml", DEMO);
     let port = Harness::free_port();
     let (mut head, url) = h.head(&data, Some(&study), port, &FAST_LEASES);
-    let mut w1 = h.worker(&url, "w1", &fake(&log_s, "20"), None);
+    let mut w1 = h.worker(&url, "w1", &fake_runner(&log_s, "20"), None);
     assert!(wait_for(Duration::from_secs(30), || ends(&log) >= 20));
     let (st, out, err) = h.cli(&["cancel", "--head", &url]);
     assert!(st.success(), "{err}");
@@ -516,7 +512,7 @@ fn an_operator_watches_and_cancels_a_run_which_resumes_on_the_next_start() {
             String::from_utf8_lossy(&out.stdout).into_owned()
         })
     };
-    let _w2 = h.worker(&url, "w2", &fake(&log_s, "5"), None);
+    let _w2 = h.worker(&url, "w2", &fake_runner(&log_s, "5"), None);
     assert!(
         head.expect_exit(Duration::from_secs(60)).success(),
         "{}",

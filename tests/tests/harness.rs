@@ -4,7 +4,7 @@
 
 use std::time::Duration;
 
-use cafesim_tests::{dispatches, serial, Attempts, Harness, Setup};
+use cafesim_tests::{dispatches, fake_runner, serial, Attempts, Harness, Setup};
 
 const EXE: &str = env!("CARGO_BIN_EXE_cafesim-under-test");
 const DEMO: &str = include_str!("../../studies/demo.toml");
@@ -81,14 +81,7 @@ fn references_are_stored_before_any_of_their_dependents_starts() {
         log,
         log_s,
     } = Harness::with_study(EXE, "demo.toml", DEMO);
-    let fake = [
-        "--runner",
-        "fake",
-        "--fake-delay-ms",
-        "5",
-        "--attempts-log",
-        &log_s,
-    ];
+    let fake = fake_runner(&log_s, "5");
     h.head_log = "info,cafesim_head::server::event_loop=debug".into();
     let (mut head, url) = h.head(&data, Some(&study), 0, &[]);
     let _w1 = h.worker(&url, "w1", &fake, None);

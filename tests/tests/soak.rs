@@ -10,7 +10,9 @@
 use std::collections::{HashMap, HashSet};
 use std::time::Duration;
 
-use cafesim_tests::{acknowledged, serial, Attempts, Harness, Proc, Setup, FAST_LEASES};
+use cafesim_tests::{
+    acknowledged, fake_runner, serial, Attempts, Harness, Proc, Setup, FAST_LEASES,
+};
 
 const EXE: &str = env!("CARGO_BIN_EXE_cafesim-under-test");
 
@@ -64,14 +66,7 @@ fn soak_random_faults_keep_every_invariant() {
     } = Harness::with_study(EXE, "soak.toml", STUDY);
     let port = Harness::free_port();
     let (mut head, url) = h.head(&data, Some(&study), port, &FAST_LEASES);
-    let fake = [
-        "--runner",
-        "fake",
-        "--fake-delay-ms",
-        "4",
-        "--attempts-log",
-        &log_s,
-    ];
+    let fake = fake_runner(&log_s, "4");
     let mut workers: Vec<Proc> = (0..3)
         .map(|i| h.worker(&url, &format!("w{i}"), &fake, None))
         .collect();

@@ -8,7 +8,7 @@ use cafesim_proto::pb::{
     self, head_message, worker_message, worker_service_client::WorkerServiceClient, HeadMessage,
     WorkerMessage,
 };
-use cafesim_tests::{serial, Harness};
+use cafesim_tests::{fake_runner, serial, Harness};
 use simcore::job::{JobKind, JobSpec};
 use tokio::sync::mpsc;
 use tonic::Code;
@@ -191,19 +191,7 @@ fn malformed_and_oversized_messages_are_refused_and_the_head_carries_on() {
     // The head is unharmed: a real worker runs the whole study, and nothing forged was stored.
     let log = h.path("attempts.log");
     let log_s = log.display().to_string();
-    let _w = h.worker(
-        &url,
-        "w1",
-        &[
-            "--runner",
-            "fake",
-            "--fake-delay-ms",
-            "1",
-            "--attempts-log",
-            &log_s,
-        ],
-        None,
-    );
+    let _w = h.worker(&url, "w1", &fake_runner(&log_s, "1"), None);
     let st = head.expect_exit(Duration::from_secs(60));
     assert!(st.success(), "{}", head.log());
     let rows = h.export(&data).by_key();

@@ -45,28 +45,31 @@ impl FinalDrive {
         })
     }
 
-    /// [`Self::loss_torque`] at input speed `w_in` as a line in the input torque: `(c0, c1)` with the
-    /// loss `c0 + c1·|T_in|` (equal to rounding).
+    /// The standstill blend (Eq 72: the loss fades to zero below 1 rad/s) and the spin loss (N·m) at
+    /// input speed `w_in`; no spin loss when the coastdown road load holds it.
     #[inline(always)]
-    pub fn loss_line(&self, w_in: f64) -> (f64, f64) {
+    fn blend_and_spin(&self, w_in: f64) -> (f64, f64) {
         let blend = (w_in.abs() / 1.0).min(1.0);
         let spin = if self.spin_in_road_load {
             0.0
         } else {
             self.spin_loss_nm + self.spin_loss_per_radps * w_in.abs()
         };
+        (blend, spin)
+    }
+
+    /// [`Self::loss_torque`] at input speed `w_in` as a line in the input torque: `(c0, c1)` with the
+    /// loss `c0 + c1·|T_in|` (equal to rounding).
+    #[inline(always)]
+    pub fn loss_line(&self, w_in: f64) -> (f64, f64) {
+        let (blend, spin) = self.blend_and_spin(w_in);
         (blend * spin, blend * (1.0 - self.mesh_efficiency))
     }
 
     /// Loss torque at the input (N·m, ≥ 0) for input speed `w_in` and input torque `t_in` (Eq 73).
     #[inline]
     pub fn loss_torque(&self, w_in: f64, t_in: f64) -> f64 {
-        let blend = (w_in.abs() / 1.0).min(1.0);
-        let spin = if self.spin_in_road_load {
-            0.0
-        } else {
-            self.spin_loss_nm + self.spin_loss_per_radps * w_in.abs()
-        };
+        let (blend, spin) = self.blend_and_spin(w_in);
         blend * (spin + (1.0 - self.mesh_efficiency) * t_in.abs())
     }
 }

@@ -319,11 +319,10 @@ impl Gearbox {
         let Loss::Geared(t) = &self.loss else {
             return None;
         };
-        match &t[(gear.max(1) - 1).min(t.len() - 1)] {
+        match &t[table_index(gear, t.len())] {
             GearLoss::Linear { ab, t_max } => {
-                let w = w_in.abs();
-                let [a, b] = ab.at(w);
-                let blend = w.min(1.0);
+                let [a, b] = ab.at(w_in.abs());
+                let blend = standstill_blend(w_in);
                 Some((a * blend, b * blend, *t_max))
             }
             GearLoss::Table(_) => None,
@@ -334,25 +333,51 @@ impl Gearbox {
     #[inline(always)]
     pub fn loss_torque(&self, gear: usize, ratio: f64, w_in: f64, t_in: f64) -> f64 {
         let l = match &self.loss {
-            Loss::Geared(t) => t[(gear.max(1) - 1).min(t.len() - 1)].at(w_in.abs(), t_in),
+            Loss::Geared(t) => t[table_index(gear, t.len())].at(w_in.abs(), t_in),
             Loss::Cvt(m) => m.loss_torque_nm(ratio, w_in.abs(), t_in),
         };
-        // Blend to zero at standstill so a stopped vehicle is not pushed backwards (as the final
-        // drive's blending block does, Eq 72).
-        l * (w_in.abs() / 1.0).min(1.0)
+        l * standstill_blend(w_in)
     }
+}
+
+/// Index of `gear` (1-based) among `n` loss tables, clamped to them.
+#[inline(always)]
+fn table_index(gear: usize, n: usize) -> usize {
+    (gear.max(1) - 1).min(n - 1)
+}
+
+/// Blend of the loss to zero at standstill, so a stopped vehicle is not pushed backwards (as the
+/// final drive's blending block does, Eq 72): 1 from 1 rad/s up.
+#[inline(always)]
+fn standstill_blend(w_in: f64) -> f64 {
+    (w_in.abs() / 1.0).min(1.0)
+}
+
+/// The ratios of a 6-speed automatic, for tests.
+#[cfg(test)]
+pub(crate) const R6: [f64; 6] = [4.074, 2.4867, 1.6241, 1.135, 0.8487, 0.679];
+
+/// A hot 6-speed automatic over [`R6`] (rated for 300 N·m, final drive 3.3), for tests.
+#[cfg(test)]
+pub(crate) fn six_speed_automatic() -> Gearbox {
+    Gearbox::new(
+        "6AU",
+        GearboxKind::Automatic(AuLevel::Au),
+        R6.to_vec(),
+        300.0,
+        3.3,
+    )
+    .expect("a valid 6AU")
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{GearLoss, Gearbox, GearboxKind};
+    use super::{six_speed_automatic, GearLoss, Gearbox, GearboxKind, R6};
     use crate::components::gearbox_loss::{
         automatic_loss_table, automatic_loss_table_with, dct_loss_table_with, AuLevel,
         AuLossParams, LayshaftLossParams,
     };
     use crate::interp::Table3;
-
-    const R6: [f64; 6] = [4.074, 2.4867, 1.6241, 1.135, 0.8487, 0.679];
 
     /// The largest difference between the plant's loss and the table it came from, over a dense set
     /// of points inside and outside the table, relative to the largest loss.
@@ -392,14 +417,7 @@ mod tests {
 
     #[test]
     fn loss_blends_to_zero_at_standstill() {
-        let g = Gearbox::new(
-            "6AU",
-            GearboxKind::Automatic(AuLevel::Au),
-            R6.to_vec(),
-            300.0,
-            3.3,
-        )
-        .unwrap();
+        let g = six_speed_automatic();
         assert_eq!(g.loss_torque(2, 0.0, 0.0, 100.0), 0.0);
         let full = g.loss_torque(2, 0.0, 100.0, 100.0);
         assert!((g.loss_torque(2, 0.0, 0.5, 100.0) / full - 0.5).abs() < 0.05);

@@ -200,7 +200,6 @@ impl TorqueConverter {
         let mut w = num::clamp(guess, lo, hi);
         for _ in 0..30 {
             let a = j_dt * (w - w0) - t_net;
-            // (numerator of the residual times C², numerator of the step, its denominator)
             // (the residual times C², C², the step's numerator and denominator)
             let (r_c2, c2, num_, den) = if w >= w_tur {
                 if w <= 1e-6 {

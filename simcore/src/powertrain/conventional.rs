@@ -218,7 +218,7 @@ impl Conventional {
             n_gears,
             fd_per_r: kfd * (1.0 / r),
             f_brake_max: body.wheel.max_brake_torque_nm / r,
-            t_traction_wheel: body.wheel.traction_force(m) * r,
+            f_traction: body.wheel.traction_force(m),
             coastdown,
             cvt: self.gearbox.kind.is_cvt(),
         }
@@ -233,8 +233,6 @@ struct GearConst {
     k_g: f64,
     /// Gearbox-input speed per vehicle speed k_tot/r (rad/m).
     kr: f64,
-    /// 1 / (k_tot·η̂): wheel torque to gearbox-input torque when driving.
-    inv_k_eta: f64,
     /// r / (k_tot·η̂): wheel force to gearbox-input torque when driving (m).
     r_inv_k_eta: f64,
     /// r·η̂ / k_tot: the same when the wheels drive (m).
@@ -264,7 +262,6 @@ impl GearConsts {
         GearConst {
             k_g,
             kr,
-            inv_k_eta: 1.0 / (k_tot * ETA_ESTIMATE),
             r_inv_k_eta: self.r / (k_tot * ETA_ESTIMATE),
             r_eta_over_k: self.r * ETA_ESTIMATE / k_tot,
             locked: Mass::new(self.m_w + self.j_es * kr * kr),
@@ -288,8 +285,8 @@ pub struct Prepared<'a> {
     fd_per_r: f64,
     /// Largest brake force (N), Eq 58.
     f_brake_max: f64,
-    /// Largest tractive force times the wheel radius (N·m).
-    t_traction_wheel: f64,
+    /// Largest tractive force (N).
+    f_traction: f64,
     /// Road load given as a coastdown curve.
     coastdown: bool,
     /// The gearbox is a CVT.
@@ -429,7 +426,7 @@ impl Prepared<'_> {
             && (st.locked || !has_tc);
         let t_min = if fuel_cut { cv.ctt } else { 0.0 };
         // Traction control: the engine torque is held to what the tyres can pass to the road.
-        let t_traction = self.t_traction_wheel * gc.inv_k_eta * inv_tr + t_acc;
+        let t_traction = self.f_traction * gc.r_inv_k_eta * inv_tr + t_acc;
         let t_top = num::max(num::min(t_avail, t_traction), t_min);
         // The request is nearly always strictly within its bounds; then it is the torque, as
         // `num::clamp` would give (at a bound, the rare branch gives clamp's own result). A branch

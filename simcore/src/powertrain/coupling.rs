@@ -286,10 +286,8 @@ pub(crate) fn clutch_slip<const FULL: bool>(
 mod tests {
     use super::{axle_force, driveline, Ctx};
     use crate::components::final_drive::FinalDrive;
-    use crate::components::gearbox::{Gearbox, GearboxKind};
-    use crate::components::gearbox_loss::{AuLevel, CvtKind};
-
-    const R6: [f64; 6] = [4.074, 2.4867, 1.6241, 1.135, 0.8487, 0.679];
+    use crate::components::gearbox::{six_speed_automatic, Gearbox, GearboxKind, R6};
+    use crate::components::gearbox_loss::CvtKind;
 
     fn ctx(gear: usize, k_g: f64, kfd: f64, r: f64, v: f64) -> Ctx {
         Ctx {
@@ -317,14 +315,7 @@ mod tests {
     /// table's torque range (where the general form is taken).
     #[test]
     fn axle_force_is_the_driveline_over_the_radius() {
-        let gb = Gearbox::new(
-            "6AU",
-            GearboxKind::Automatic(AuLevel::Au),
-            R6.to_vec(),
-            300.0,
-            3.3,
-        )
-        .unwrap();
+        let gb = six_speed_automatic();
         // Physical road load, and coastdown input (the final drive's spin loss is then in the
         // coastdown curve).
         let fd = FinalDrive::new(3.3).unwrap();

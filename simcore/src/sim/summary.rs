@@ -160,7 +160,6 @@ pub struct Accumulator {
     pub(crate) phase_now_distance_m: f64,
     pub(crate) shifts: ShiftCounts,
     pub(crate) gear_s: [f64; MAX_GEARS],
-    pub(crate) moving_s: f64,
     pub(crate) locked_moving_s: f64,
     pub(crate) fuel_cut_s: f64,
     pub(crate) deac_s: f64,
@@ -185,7 +184,6 @@ impl Accumulator {
             phase_now_distance_m: 0.0,
             shifts: ShiftCounts::default(),
             gear_s: [0.0; MAX_GEARS],
-            moving_s: 0.0,
             locked_moving_s: 0.0,
             fuel_cut_s: 0.0,
             deac_s: 0.0,
@@ -288,7 +286,7 @@ impl Accumulator {
     ) -> CycleResult {
         self.flush_phase();
         // Time moving is the sum of the time in each gear, and every shift is up or down.
-        self.moving_s = self.gear_s.iter().sum();
+        let moving_s: f64 = self.gear_s.iter().sum();
         self.shifts.total = self.shifts.up + self.shifts.down;
         let fuel_l = self.fuel_kg / density * 1000.0;
         let km = self.distance_m / 1000.0;
@@ -336,8 +334,8 @@ impl Accumulator {
             },
             shifts: self.shifts,
             time_in_gear_s: self.gear_s[..n_gears.clamp(1, MAX_GEARS)].to_vec(),
-            lockup_share: if self.moving_s > 0.0 {
-                self.locked_moving_s / self.moving_s
+            lockup_share: if moving_s > 0.0 {
+                self.locked_moving_s / moving_s
             } else {
                 0.0
             },
