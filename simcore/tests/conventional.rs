@@ -270,3 +270,48 @@ fn unreachable_targets_are_an_error_that_says_so() {
     let err = size(&spec, &examples()).unwrap_err().to_string();
     assert!(err.contains("sizing failed"), "{err}");
 }
+
+#[test]
+fn a_manual_is_upshifted_at_the_recommended_speeds_of_the_epa_procedure() {
+    use simcore::control::shift_map::MANUAL_RECOMMENDED_UPSHIFT_MPH;
+    use simcore::powertrain::Powertrain;
+    let veh = midsize_with("eng01", "6DM");
+    let Powertrain::Conventional(c) = &veh.powertrain;
+    for (i, pair) in c.shift.map.pairs.iter().enumerate() {
+        let recommended = mph_to_mps(MANUAL_RECOMMENDED_UPSHIFT_MPH[i]);
+        assert!(
+            pair.up_eco_mps >= recommended - 1e-12,
+            "pair {}: {} m/s",
+            i + 1,
+            pair.up_eco_mps
+        );
+        assert!(pair.down_eco_mps < pair.up_eco_mps && pair.up_perf_mps >= pair.up_eco_mps);
+    }
+    // An automatic of the same ratios keeps its engine-derived map: its 1-2 upshift comes earlier.
+    let auto = midsize_with("eng01", "6AU");
+    let Powertrain::Conventional(a) = &auto.powertrain;
+    assert!(a.shift.map.pairs[0].up_eco_mps < mph_to_mps(15.0));
+}
+
+#[test]
+fn a_catalog_engine_can_be_built_at_the_vehicle_s_displacement() {
+    let text = |geo: &str| {
+        format!(
+            "class = \"pickup\"\nperformance = \"base\"\n[engine]\ncatalog = \"eng21\"\npower_kw = 265.0\n{geo}[transmission]\ncatalog = \"10AUp\"\n"
+        )
+    };
+    let v8 = vehicle_from(&text("displacement_l = 5.3\ncylinders = 8\n"));
+    let rule = vehicle_from(&text(""));
+    let simcore::powertrain::Powertrain::Conventional(e8) = &v8.powertrain;
+    let simcore::powertrain::Powertrain::Conventional(er) = &rule.powertrain;
+    assert!((e8.engine.peak_power_w / 265e3 - 1.0).abs() < 1e-3);
+    assert!((er.engine.peak_power_w / 265e3 - 1.0).abs() < 1e-3);
+    // The engine as built: 5.3 L on eight cylinders; by the report's rule 2.0 L x 265/113 on six
+    // (Table 75). Crank inertia follows the swept volume (0.07 kg m^2 per litre).
+    assert!((e8.engine.map.displacement_m3 - 5.3e-3).abs() < 1e-12);
+    assert_eq!((e8.engine.map.cylinders, er.engine.map.cylinders), (8, 6));
+    assert!((e8.engine.inertia_kgm2 - 0.07 * 5.3).abs() < 1e-9);
+    assert!((er.engine.map.displacement_m3 - 2.0e-3 * 265.0 / 113.0).abs() < 1e-12);
+    let bad = VehicleSpec::from_toml_str("v.toml", &text("cylinders = 8\n"));
+    assert!(format!("{}", bad.unwrap_err()).contains("engine.cylinders"));
+}

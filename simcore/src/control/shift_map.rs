@@ -102,7 +102,32 @@ pub struct Driveline<'a> {
     pub lugging_radps: f64,
 }
 
+/// Upshift speeds (mph) a driver follows with a manual gearbox on the EPA procedures, pair by pair
+/// (1→2 first). 40 CFR 86.128-79 has manual transmissions shifted at the manufacturer's
+/// recommended speeds; these are the values typical of owner's manuals and shift indicators
+/// (1→2 at 15 mph, 2→3 at 25, 3→4 at 40, 4→5 at 45, then 5 mph more for each higher gear).
+pub const MANUAL_RECOMMENDED_UPSHIFT_MPH: [f64; 5] = [15.0, 25.0, 40.0, 45.0, 50.0];
+
 impl ShiftMap {
+    /// The map of a manual gearbox driven to the recommended shift speeds
+    /// ([`MANUAL_RECOMMENDED_UPSHIFT_MPH`]): the economical upshift speed of each pair is raised to
+    /// the recommended one where the engine-derived map shifts earlier (the downshift speed stays,
+    /// so the hysteresis only widens), and the performance upshift is kept at or above it.
+    pub fn with_recommended_upshifts(mut self) -> Self {
+        for (i, pair) in self.pairs.iter_mut().enumerate() {
+            let mph = MANUAL_RECOMMENDED_UPSHIFT_MPH
+                .get(i)
+                .copied()
+                .unwrap_or(50.0 + 5.0 * (i as f64 - 4.0));
+            let v = crate::units::mph_to_mps(mph);
+            if v > pair.up_eco_mps {
+                pair.up_eco_mps = v;
+                pair.up_perf_mps = pair.up_perf_mps.max(v);
+            }
+        }
+        self
+    }
+
     /// Builds the maps for an engine and a driveline.
     pub fn build(engine: &Engine, dl: Driveline<'_>, p: &ShiftMapParams) -> Result<Self> {
         let n = dl.ratios.len();

@@ -21,7 +21,7 @@ use crate::catalog::{engines, fuels, transmissions};
 use crate::components::accessories::Accessories;
 use crate::components::chassis::{Chassis, RoadLoad};
 use crate::components::engine::Engine;
-use crate::components::engine_map::{EngineMap, FuelKind};
+use crate::components::engine_map::{geometry, EngineDesign, EngineMap, FuelKind};
 use crate::components::final_drive::FinalDrive;
 use crate::components::gearbox::{Gearbox, GearboxKind};
 use crate::components::gearbox_loss::{AuLevel, CvtKind};
@@ -53,6 +53,33 @@ pub fn gvwr_kg(curb_kg: f64) -> f64 {
     1.224 * curb_kg + 279.59
 }
 
+/// The map of a catalog engine in a vehicle: the catalog map itself at its reference power and
+/// geometry, otherwise the technology generated again at the vehicle's displacement and cylinders
+/// (given, or by the report's Table 75 rule from the power), rated at `power_kw`
+/// (`engine_map::geometry`).
+fn catalog_engine_map(
+    name: &str,
+    power_kw: Option<f64>,
+    displacement_l: Option<f64>,
+    cylinders: Option<u32>,
+) -> Result<EngineMap> {
+    let Some(design) = EngineDesign::preset(name.trim()) else {
+        return engines::map(name);
+    };
+    if power_kw.is_none() && displacement_l.is_none() {
+        return engines::map(name);
+    }
+    let p_kw = power_kw.unwrap_or(design.peak_power_kw);
+    let (d_l, cyl) = match displacement_l {
+        Some(d) => (
+            d,
+            cylinders.unwrap_or_else(|| geometry::table75_cylinders(&design, d)),
+        ),
+        None => geometry::rulemaking_geometry(&design, p_kw),
+    };
+    geometry::at_geometry(&design, p_kw, d_l, cyl)
+}
+
 /// Builds a vehicle. `base_dir` resolves relative file names in the spec (the vehicle file's folder).
 pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
     let class = match (spec.class, spec.performance) {
@@ -70,18 +97,21 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
 
     // Engine.
     let e = &spec.engine;
-    let mut map = if let Some(name) = &e.catalog {
-        engines::map(name)?
-    } else if let Some(d) = &e.design {
-        EngineMap::generate(d)?
-    } else if let Some(p) = &e.map_csv {
-        EngineMap::from_csv_path(&base_dir.join(p))?
+    let map = if let Some(name) = &e.catalog {
+        catalog_engine_map(name, e.power_kw, e.displacement_l, e.cylinders)?
     } else {
-        return Err(field("engine", "no engine source".into()));
+        let mut map = if let Some(d) = &e.design {
+            EngineMap::generate(d)?
+        } else if let Some(p) = &e.map_csv {
+            EngineMap::from_csv_path(&base_dir.join(p))?
+        } else {
+            return Err(field("engine", "no engine source".into()));
+        };
+        if let Some(p) = e.power_kw {
+            map = map.scaled_to_power(p * 1000.0)?;
+        }
+        map
     };
-    if let Some(p) = e.power_kw {
-        map = map.scaled_to_power(p * 1000.0)?;
-    }
     let turbo = map.turbo;
     let fuel = map.fuel;
     let engine = Engine::new(map)?;
@@ -266,6 +296,11 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
             },
             &ShiftMapParams::default(),
         )?
+    };
+    let shift_map = if kind == GearboxKind::Manual {
+        shift_map.with_recommended_upshifts()
+    } else {
+        shift_map
     };
     let shift = ShiftController {
         map: shift_map,

@@ -81,6 +81,13 @@ pub struct EngineSpec {
     /// Engine mass (kg); default: the report's regression on power.
     #[serde(default)]
     pub mass_kg: Option<f64>,
+    /// Displacement (L) of a catalog engine as built in this vehicle: its technology is generated
+    /// again at this swept volume (default: in proportion to power from the catalog engine's).
+    #[serde(default)]
+    pub displacement_l: Option<f64>,
+    /// Cylinders of a catalog engine as built (with `displacement_l`; default: Table 75's count).
+    #[serde(default)]
+    pub cylinders: Option<u32>,
 }
 
 /// Transmission: a catalog name or a kind with ratios.
@@ -285,6 +292,22 @@ impl VehicleSpec {
         }
         positive("engine.power_kw", e.power_kw, 10.0, 1000.0)?;
         positive("engine.mass_kg", e.mass_kg, 20.0, 2000.0)?;
+        positive("engine.displacement_l", e.displacement_l, 0.5, 10.0)?;
+        if let Some(c) = e.cylinders {
+            if !(2..=16).contains(&c) {
+                return bad("engine.cylinders", format!("{c} must be between 2 and 16"));
+            }
+            if e.displacement_l.is_none() {
+                return bad("engine.cylinders", "needs `engine.displacement_l`".into());
+            }
+        }
+        if e.displacement_l.is_some() && e.catalog.is_none() {
+            return bad(
+                "engine.displacement_l",
+                "applies to a catalog engine (a design or a measured map carries its own geometry)"
+                    .into(),
+            );
+        }
         if let Some(d) = &e.design {
             d.validate().map_err(|err| Error::Spec {
                 file: file.into(),

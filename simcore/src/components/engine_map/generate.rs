@@ -301,6 +301,29 @@ pub(crate) fn breathing_scale(d: &EngineDesign) -> Result<f64> {
     Ok(Prepared::new(d)?.scale)
 }
 
+/// Range of peak power (kW) the design's breathing can make at its displacement: the powers at
+/// the two ends of the breathing-scale range (for a rated design, zero up to its breathing limit
+/// at the nominal scale).
+pub(crate) fn power_range_kw(d: &EngineDesign) -> Result<(f64, f64)> {
+    let vd = d.displacement_l * 1e-3;
+    let mut models = vec![Model::new(d, d.compression_ratio)];
+    if let Some(hi) = d.compression_ratio_high {
+        models.push(Model::new(d, hi));
+    }
+    let speeds = speed_axis_rpm(d.idle_speed_rpm, d.max_speed_rpm);
+    let mut at = |s: f64| {
+        for m in models.iter_mut() {
+            m.ve_scale = s;
+        }
+        full_load_power(&models, &speeds, vd) / 1e3
+    };
+    if d.max_bmep_bar.is_some() {
+        return Ok((0.0, at(1.0)));
+    }
+    let (lo, hi) = VE_SCALE_RANGE;
+    Ok((at(lo), at(hi)))
+}
+
 /// Warm-idle fuel rate (kg/s) of a design at idle speed and zero brake torque, without building
 /// the whole map (used to calibrate the friction constant).
 pub(crate) fn idle_fuel_kgps(d: &EngineDesign) -> Result<f64> {

@@ -17,6 +17,7 @@ mod design;
 #[cfg(test)]
 mod doc_table;
 mod generate;
+pub mod geometry;
 mod physics;
 mod presets;
 mod presets_hd;
