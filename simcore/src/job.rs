@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::procedures::{run_drive_cycle_with, run_two_cycle_with, Procedure};
+use crate::procedures::{run_builtin_cycle_with, run_two_cycle_with, Procedure};
 use crate::sim::SimOptions;
 use crate::sizing::{size, Constraint};
 use crate::vehicle::{build, VehicleSpec};
@@ -218,12 +218,7 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
                     Procedure::Hwfet => crate::cycle::BuiltinCycle::Hwfet,
                     _ => crate::cycle::BuiltinCycle::Us06,
                 };
-                let (c_r, _) = run_drive_cycle_with(
-                    &veh,
-                    &crate::cycle::DriveCycle::builtin(c),
-                    job.step_s,
-                    &SimOptions::default(),
-                )?;
+                let (c_r, _) = run_builtin_cycle_with(&veh, c, job.step_s, &SimOptions::default())?;
                 if c == crate::cycle::BuiltinCycle::Us06 {
                     r.us06_mpg = Some(c_r.mpg);
                 }

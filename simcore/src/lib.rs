@@ -8,6 +8,8 @@
 //! # Layout
 //! - [`units`], [`interp`], [`num`], [`error`]: SI conversions at the edges, tables built once per
 //!   vehicle, NaN-free comparisons for the time-step loop, the crate's error type.
+//! - `cache` (internal): the values built once per process and shared (parsed catalog tables,
+//!   generated engine maps, resampled built-in cycles), bounded in memory.
 //! - [`cycle`]: drive cycles (built-in EPA cycles and user files), resampled to the fixed step.
 //! - [`components`]: plant models (engine and map generator, torque converter, gearboxes and their
 //!   loss rules, final drive, wheel, chassis, accessories).
@@ -21,6 +23,7 @@
 //! - [`job`]: a job as a worker runs it (size a reference, or simulate a dependent with the values it
 //!   inherits) and its result record.
 
+mod cache;
 pub mod catalog;
 pub mod components;
 pub mod control;

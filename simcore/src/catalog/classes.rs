@@ -204,7 +204,7 @@ pub struct TireRadiusStats {
 
 fn value(
     table_name: &'static str,
-    text: &str,
+    text: &'static str,
     column: &str,
     class: VehicleClass,
     perf: Performance,
@@ -226,7 +226,9 @@ macro_rules! table {
 impl ClassData {
     /// Looks up a class and performance category.
     pub fn get(class: VehicleClass, perf: Performance) -> Result<Self> {
-        let v = |(name, text): (&'static str, &str), col: &str| value(name, text, col, class, perf);
+        let v = |(name, text): (&'static str, &'static str), col: &str| {
+            value(name, text, col, class, perf)
+        };
         Ok(Self {
             class,
             performance: perf,

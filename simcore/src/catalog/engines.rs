@@ -7,6 +7,7 @@ use serde::Serialize;
 use super::CsvTable;
 use crate::components::engine_map::{EngineDesign, EngineMap};
 use crate::error::{Error, Result};
+use std::sync::Arc;
 
 /// A catalog engine.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -27,7 +28,7 @@ pub struct EngineData {
     pub idle_fuel_kg_per_h: Option<f64>,
 }
 
-fn table64() -> Result<CsvTable> {
+fn table64() -> Result<Arc<CsvTable>> {
     CsvTable::parse(
         "t64_ldv_engine_technologies.csv",
         include_str!(concat!(
@@ -37,7 +38,7 @@ fn table64() -> Result<CsvTable> {
     )
 }
 
-fn table67() -> Result<CsvTable> {
+fn table67() -> Result<Arc<CsvTable>> {
     CsvTable::parse(
         "t67_hdpuv_engine_technologies.csv",
         include_str!(concat!(

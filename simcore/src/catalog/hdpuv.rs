@@ -153,7 +153,12 @@ macro_rules! table {
     };
 }
 
-fn cell(tbl: (&'static str, &str), class: HdClass, purpose: Purpose, column: &str) -> Result<f64> {
+fn cell(
+    tbl: (&'static str, &'static str),
+    class: HdClass,
+    purpose: Purpose,
+    column: &str,
+) -> Result<f64> {
     let t = CsvTable::parse(tbl.0, tbl.1)?;
     let row = t.find2(class.table_label(), purpose.table_label())?;
     t.num(row, t.col(column)?)

@@ -11,6 +11,7 @@ use serde::Serialize;
 
 use super::CsvTable;
 use crate::error::{Error, Result};
+use std::sync::Arc;
 
 /// Which kind of level.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -116,7 +117,7 @@ pub struct LevelEffect {
     pub inherits_sizing: bool,
 }
 
-fn scalars() -> Result<CsvTable> {
+fn scalars() -> Result<Arc<CsvTable>> {
     CsvTable::parse(
         "scalars.csv",
         include_str!(concat!(

@@ -19,7 +19,14 @@ pub mod levels;
 pub mod transmissions;
 pub mod validation;
 
+use std::sync::Arc;
+
+use crate::cache::Memo;
 use crate::error::{Error, Result};
+
+/// The parsed embedded tables, by (name, address and length of the embedded text): the catalog
+/// holds a few dozen tables, so the bound is never reached.
+static TABLES: Memo<(&'static str, usize, usize), CsvTable> = Memo::new(256);
 
 /// A parsed CSV table: header names and string cells (kept as printed).
 #[derive(Debug, Clone)]
@@ -30,9 +37,17 @@ pub(crate) struct CsvTable {
 }
 
 impl CsvTable {
-    /// Parses an embedded table. The tables are part of the crate and checked by tests, so a failure
-    /// here is a build defect reported as an error rather than a panic.
-    pub fn parse(name: &'static str, text: &str) -> Result<Self> {
+    /// An embedded table, parsed the first time it is asked for and shared after that (the text is
+    /// `'static`, so its address identifies it). The tables are part of the crate and checked by
+    /// tests, so a failure here is a build defect reported as an error rather than a panic.
+    pub fn parse(name: &'static str, text: &'static str) -> Result<Arc<Self>> {
+        TABLES.get_or_try_insert((name, text.as_ptr() as usize, text.len()), || {
+            Self::parse_text(name, text)
+        })
+    }
+
+    /// Parses a table's text.
+    fn parse_text(name: &'static str, text: &str) -> Result<Self> {
         let mut rdr = csv::ReaderBuilder::new()
             .has_headers(true)
             .from_reader(text.as_bytes());

@@ -9,6 +9,7 @@ use super::CsvTable;
 use crate::components::gearbox::GearboxKind;
 use crate::components::gearbox_loss::{AuLevel, CvtKind};
 use crate::error::{Error, Result};
+use std::sync::Arc;
 
 /// A catalog transmission.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -112,7 +113,7 @@ const ENTRIES: [(&str, GearboxKind, &str, &str, &str); 14] = [
     ("6DM", GearboxKind::Manual, "6DCT", "6dct", "6dm"),
 ];
 
-fn table59() -> Result<CsvTable> {
+fn table59() -> Result<Arc<CsvTable>> {
     CsvTable::parse(
         "t59_ldv_gear_ratios.csv",
         include_str!(concat!(

@@ -20,7 +20,7 @@ pub struct ShiftEvents {
     pub total: u32,
 }
 
-fn read(name: &'static str, text: &str) -> Result<Vec<ShiftEvents>> {
+fn read(name: &'static str, text: &'static str) -> Result<Vec<ShiftEvents>> {
     let t = CsvTable::parse(name, text)?;
     let total = t.col("total_shifts")?;
     let mut out = Vec::new();

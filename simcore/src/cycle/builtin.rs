@@ -1,13 +1,14 @@
 //! The built-in EPA drive cycles (UDDS, HWFET, US06, FTP-75), embedded from `simcore/data/cycles/`
-//! (see `PROVENANCE.md` there) and parsed once per process.
+//! (see `PROVENANCE.md` there), parsed once per process and resampled once per step size.
 
 use std::fmt;
 use std::str::FromStr;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 use serde::{Deserialize, Serialize};
 
-use super::{io, DriveCycle, Phase};
+use super::{io, DriveCycle, Phase, SampledCycle};
+use crate::cache::Memo;
 use crate::error::{Error, Result};
 
 /// The cycles that ship inside simcore. Names (for [`FromStr`], [`fmt::Display`] and serde) are
@@ -113,6 +114,18 @@ impl DriveCycle {
                 load(c).unwrap_or_else(|e| panic!("embedded cycle `{c}` is malformed: {e}"))
             })
             .clone()
+    }
+}
+
+impl BuiltinCycle {
+    /// The cycle resampled at `dt_s` ([`DriveCycle::resample`]), resampled once per (cycle, step)
+    /// and shared: every vehicle of a study drives the same traces.
+    pub fn sampled(self, dt_s: f64) -> Result<Arc<SampledCycle>> {
+        /// Four cycles at a handful of steps; the bound only guards against a caller sweeping steps.
+        static SAMPLED: Memo<(usize, u64), SampledCycle> = Memo::new(32);
+        SAMPLED.get_or_try_insert((self.index(), dt_s.to_bits()), || {
+            DriveCycle::builtin(self).resample(dt_s)
+        })
     }
 }
 

@@ -6,8 +6,8 @@
 use serde::Serialize;
 
 use super::cold_start::ColdStart;
-use super::run_drive_cycle_with;
-use crate::cycle::{BuiltinCycle, DriveCycle};
+use super::run_builtin_cycle_with;
+use crate::cycle::BuiltinCycle;
 use crate::error::{Error, Result};
 use crate::sim::{CycleResult, SimOptions, Trace};
 use crate::units::{L_PER_GAL, M_PER_MILE};
@@ -122,7 +122,7 @@ pub fn run_two_cycle_with(
     dt_s: f64,
     opts: &SimOptions,
 ) -> Result<(TwoCycleResult, Option<(Trace, Trace)>)> {
-    let cycle = |c: BuiltinCycle| run_drive_cycle_with(veh, &DriveCycle::builtin(c), dt_s, opts);
+    let cycle = |c: BuiltinCycle| run_builtin_cycle_with(veh, c, dt_s, opts);
     let (udds, udds_trace) = cycle(BuiltinCycle::Udds)?;
     let (hwfet, hwfet_trace) = cycle(BuiltinCycle::Hwfet)?;
     let (_, density) = veh.powertrain.fuel_properties();

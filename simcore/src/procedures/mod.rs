@@ -69,7 +69,27 @@ pub fn run_cycle(
     dt_s: f64,
     record: bool,
 ) -> Result<(CycleResult, Option<Trace>)> {
-    run_drive_cycle(veh, &DriveCycle::builtin(cycle), dt_s, record)
+    run_builtin_cycle_with(
+        veh,
+        cycle,
+        dt_s,
+        &SimOptions {
+            record_trace: record,
+            energy_balance: true,
+        },
+    )
+}
+
+/// Runs one built-in cycle hot at step `dt_s` with explicit options, on the trace resampled once
+/// per process ([`BuiltinCycle::sampled`]).
+pub fn run_builtin_cycle_with(
+    veh: &Vehicle,
+    cycle: BuiltinCycle,
+    dt_s: f64,
+    opts: &SimOptions,
+) -> Result<(CycleResult, Option<Trace>)> {
+    let sampled = cycle.sampled(dt_s)?;
+    simulate(veh, &sampled, opts)
 }
 
 /// Runs any drive cycle hot at step `dt_s`, booking the energy flows.

@@ -176,9 +176,14 @@ fn curve_at(axis: &[f64], y: &[f64], x: f64) -> f64 {
 }
 
 impl EngineMap {
-    /// Generates the map of a design: see the module documentation.
+    /// Generates the map of a design: see the module documentation. A design's map is generated
+    /// once per process and copied after that (the memo's key is the whole design, every float
+    /// printed exactly, so the copy is the map a new generation would give).
     pub fn generate(design: &EngineDesign) -> Result<EngineMap> {
-        generate::generate(design)
+        /// Designs whose maps are kept: the catalog has 40, sized studies use those.
+        static MAPS: crate::cache::Memo<String, EngineMap> = crate::cache::Memo::new(128);
+        MAPS.get_or_try_insert(format!("{design:?}"), || generate::generate(design))
+            .map(|m| EngineMap::clone(&m))
     }
 
     /// The map of the same technology at another peak power: displacement, torque axis, torque
