@@ -316,7 +316,7 @@ pub fn run(path: &Path, data: &Path, workers: Option<usize>, step: f64) -> Resul
     let summary = crate::local::run_study(&study, &store, threads, step)?;
     let secs = t0.elapsed().as_secs_f64();
     let out = data.join("results.csv");
-    crate::local::write_csv(&study, &store.all()?, &out)?;
+    crate::local::write_csv(&study, &store, &out)?;
     let cycles = summary.ran * study.cycles_per_variant();
     Ok(format!(
         "{}: {} variants ({} sized); ran {} jobs on {threads} threads in {secs:.1} s ({:.0} jobs/s, {:.0} cycles/s), {} already stored, {} conflicting results quarantined; results in {}\n",
@@ -343,11 +343,18 @@ fn open_store(data: &Path) -> Result<(crate::study::Study, crate::store::Store)>
 /// `cafesim status`: how far the run of `data` is.
 pub fn status(data: &Path) -> Result<String> {
     let (study, store) = open_store(data)?;
-    let stored = store.all()?;
-    let refs_done = stored
-        .iter()
-        .filter(|(i, _)| study.variants[*i as usize].reference.is_none())
-        .count();
+    let (mut stored, mut refs_done) = (0usize, 0usize);
+    store.scan_results(|i, _| -> Result<()> {
+        stored += 1;
+        if study
+            .variants
+            .get(i as usize)
+            .is_some_and(|v| v.reference.is_none())
+        {
+            refs_done += 1;
+        }
+        Ok(())
+    })?;
     let (blocked, failures): (Vec<_>, Vec<_>) = store
         .failures()?
         .into_iter()
@@ -356,7 +363,7 @@ pub fn status(data: &Path) -> Result<String> {
         "study {} ({:016x}): {} of {} variants stored ({} of {} references), {} quarantined; in the last run {} failed, {} blocked by a failed reference\n",
         study.name,
         study.hash,
-        stored.len(),
+        stored,
         study.variants.len(),
         refs_done,
         study.references(),
@@ -380,13 +387,12 @@ pub fn export(data: &Path, format: &str, out: &Path) -> Result<String> {
         anyhow::bail!("--format `{format}`: only csv is written");
     }
     let (study, store) = open_store(data)?;
-    let stored = store.all()?;
-    crate::local::write_csv(&study, &stored, out)?;
+    let rows = crate::local::write_csv(&study, &store, out)?;
     Ok(format!(
         "{} rows written to {} ({} of {} variants stored)\n",
-        stored.len(),
+        rows,
         out.display(),
-        stored.len(),
+        rows,
         study.variants.len()
     ))
 }

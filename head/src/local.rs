@@ -56,10 +56,28 @@ pub fn run_study(study: &Study, store: &Store, threads: usize, step_s: f64) -> R
         step_s,
     };
     for range in [0..n_ref, n_ref..study.variants.len()] {
-        let stored: HashMap<u32, StoredResult> = store.all()?.into_iter().collect();
-        let todo: Vec<usize> = range
-            .filter(|i| !stored.contains_key(&(*i as u32)))
-            .collect();
+        // What is stored, read from the store without holding the results: which variants are
+        // done, and the values each stored reference hands down.
+        let mut done = vec![false; study.variants.len()];
+        let mut inherit: HashMap<u32, (String, Inherited)> = HashMap::new();
+        store.scan_results(|idx, s| -> Result<()> {
+            if let Some(d) = done.get_mut(idx as usize) {
+                *d = true;
+            }
+            if study
+                .variants
+                .get(idx as usize)
+                .is_some_and(|v| v.reference.is_none())
+            {
+                let inherited = Inherited {
+                    engine_power_kw: s.result.engine_power_kw,
+                    engine_mass_kg: s.result.engine_mass_kg,
+                };
+                inherit.insert(idx, (s.result.key, inherited));
+            }
+            Ok(())
+        })?;
+        let todo: Vec<usize> = range.filter(|&i| !done[i]).collect();
         for chunk in todo.chunks(BATCH) {
             let results: Vec<(u32, StoredResult)> = pool.install(|| {
                 chunk
@@ -69,16 +87,13 @@ pub fn run_study(study: &Study, store: &Store, threads: usize, step_s: f64) -> R
                         let kind = match v.reference {
                             None => JobKind::SizeReference,
                             Some(r) => {
-                                let reference = stored.get(&r).with_context(|| {
-                                    format!("the reference of {} is not stored", study.key(v))
-                                })?;
-                                let inherited = Inherited {
-                                    engine_power_kw: reference.result.engine_power_kw,
-                                    engine_mass_kg: reference.result.engine_mass_kg,
-                                };
+                                let (reference, inherited) =
+                                    inherit.get(&r).with_context(|| {
+                                        format!("the reference of {} is not stored", study.key(v))
+                                    })?;
                                 JobKind::Dependent {
-                                    reference: reference.result.key.clone(),
-                                    inherited,
+                                    reference: reference.clone(),
+                                    inherited: *inherited,
                                 }
                             }
                         };
@@ -121,8 +136,9 @@ const CYCLE_FIELDS: [&str; 6] = [
 ];
 
 /// Writes the export: one row per variant with its technologies, sizing provenance, figures and
-/// the run's provenance (study hash, simulator version, worker, attempt).
-pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) -> Result<()> {
+/// the run's provenance (study hash, simulator version, worker, attempt). The rows are streamed
+/// from the store one at a time, in variant order; returns the number written.
+pub fn write_csv(study: &Study, store: &Store, path: &Path) -> Result<usize> {
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
     let mut header: Vec<String> = vec!["key".into()];
@@ -162,8 +178,14 @@ pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) ->
     }
     w.write_record(&header)?;
     let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
-    for (idx, stored) in results {
-        let (v, r) = (&study.variants[*idx as usize], &stored.result);
+    let mut rows = 0;
+    for item in store.results() {
+        let (idx, stored) = item?;
+        let v = study
+            .variants
+            .get(idx as usize)
+            .with_context(|| format!("the store holds variant #{idx}, which the study has not"))?;
+        let r = &stored.result;
         let mut row = vec![r.key.clone()];
         row.extend((0..Dim::ALL.len()).map(|d| study.names[d][v.dims[d] as usize].clone()));
         row.push(if r.inherited_from.is_some() {
@@ -216,7 +238,8 @@ pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) ->
             }
         }
         w.write_record(&row)?;
+        rows += 1;
     }
     w.flush()?;
-    Ok(())
+    Ok(rows)
 }

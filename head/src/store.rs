@@ -5,6 +5,10 @@
 //! wins, an identical duplicate is acknowledged, a different one is quarantined and reported.
 //! A store refuses to open for another study, and a directory that holds no store or a damaged one
 //! is refused with the reason.
+//!
+//! Memory: sled keeps at most [`CACHE_CAPACITY_BYTES`] of pages in its cache, and the readers
+//! ([`Store::results`], [`Store::scan_results`]) hand out one record at a time, so a process using
+//! a store holds a bounded amount of it whatever the number of results stored.
 
 use std::path::{Path, PathBuf};
 
@@ -12,6 +16,12 @@ use simcore::job::JobResult;
 
 /// Value format version of the records written here.
 const FORMAT_VERSION: u8 = 1;
+
+/// Size of sled's page cache (bytes). sled's default is 1 GiB, which a head filled during a long
+/// run (2 GB resident at the end of the 520,800-variant tree together with the export); the
+/// writes are appends of small records and the reads sequential scans, which a small cache serves
+/// as well, so 64 MiB bounds the store's share of a head's memory.
+pub const CACHE_CAPACITY_BYTES: u64 = 64 * 1024 * 1024;
 
 /// What can go wrong with a store.
 #[derive(Debug, thiserror::Error)]
@@ -88,6 +98,17 @@ pub struct Store {
 }
 
 impl Store {
+    /// Opens the sled database at `path` with the cache bounded to [`CACHE_CAPACITY_BYTES`].
+    fn open_db(path: &Path) -> Result<sled::Db, StoreError> {
+        Self::sled(
+            path,
+            sled::Config::new()
+                .path(path)
+                .cache_capacity(CACHE_CAPACITY_BYTES)
+                .open(),
+        )
+    }
+
     fn sled<T>(path: &Path, r: sled::Result<T>) -> Result<T, StoreError> {
         r.map_err(|source| StoreError::Sled {
             path: path.to_path_buf(),
@@ -112,7 +133,7 @@ impl Store {
                 reason: "no store here (run `cafesim run` first, or check --data)".into(),
             });
         }
-        let db = Self::sled(&path, sled::open(&path))?;
+        let db = Self::open_db(&path)?;
         let meta = Self::sled(&path, db.open_tree("meta"))?;
         match Self::sled(&path, meta.get("study"))? {
             None => {
@@ -173,7 +194,7 @@ impl Store {
                 reason: "no store here (run `cafesim run` first, or check --data)".into(),
             });
         }
-        let db = Self::sled(&path, sled::open(&path))?;
+        let db = Self::open_db(&path)?;
         let meta = Self::sled(&path, db.open_tree("meta"))?;
         let v = Self::sled(&path, meta.get("study"))?.ok_or_else(|| StoreError::Corrupt {
             path: path.clone(),
@@ -326,19 +347,37 @@ impl Store {
         Self::sled(&self.path, self.results.contains_key(idx.to_be_bytes()))
     }
 
-    /// Every stored result, by variant index.
-    pub fn all(&self) -> Result<Vec<(u32, StoredResult)>, StoreError> {
-        let mut out = Vec::new();
-        for kv in self.results.iter() {
+    /// The stored results in variant order, read one at a time from the store (nothing is
+    /// collected: memory does not grow with the number of results).
+    pub fn results(&self) -> impl Iterator<Item = Result<(u32, StoredResult), StoreError>> + '_ {
+        self.results.iter().map(move |kv| {
             let (k, v) = Self::sled(&self.path, kv)?;
             let idx =
                 u32::from_be_bytes(k.as_ref().try_into().map_err(|_| StoreError::Corrupt {
                     path: self.path.clone(),
                     reason: "a result key is not 4 bytes".into(),
                 })?);
-            out.push((idx, self.decode(&v)?));
+            Ok((idx, self.decode(&v)?))
+        })
+    }
+
+    /// Calls `f` on each stored result in variant order, stopping at the first error (of the store
+    /// or of `f`); one record is held at a time.
+    pub fn scan_results<E: From<StoreError>>(
+        &self,
+        mut f: impl FnMut(u32, StoredResult) -> Result<(), E>,
+    ) -> Result<(), E> {
+        for r in self.results() {
+            let (idx, stored) = r?;
+            f(idx, stored)?;
         }
-        Ok(out)
+        Ok(())
+    }
+
+    /// Every stored result, by variant index, collected (for small stores and tests; a run and
+    /// the export read them with [`Store::results`]).
+    pub fn all(&self) -> Result<Vec<(u32, StoredResult)>, StoreError> {
+        self.results().collect()
     }
 
     /// Number of stored results.

@@ -75,10 +75,22 @@ impl Run {
             .with_context(|| format!("creating the data directory {}", opts.data.display()))?;
         let store = Store::open(&opts.data, &study.name, study.hash, text, true)?;
         let (epoch, key) = store.begin_epoch()?;
-        let stored = store.all()?;
         store.clear_failures()?;
-        let sched = Scheduler::new(&study, &stored, opts.max_attempts);
-        let resumed = stored.len();
+        // The stored results are read one at a time: the scheduler keeps their job states and
+        // the references' inherited values, never the results themselves.
+        let mut read_error = None;
+        let stored = store.results().map_while(|r| match r {
+            Ok((idx, s)) => Some((idx, s.result)),
+            Err(e) => {
+                read_error = Some(e);
+                None
+            }
+        });
+        let sched = Scheduler::new(&study, stored, opts.max_attempts);
+        if let Some(e) = read_error {
+            return Err(e.into());
+        }
+        let resumed = sched.counts().done;
         tracing::info!(study = %study.name, epoch, variants = study.variants.len(), resumed, "run started");
         let bar = indicatif::ProgressBar::with_draw_target(
             Some(study.variants.len() as u64),

@@ -14,7 +14,6 @@ use std::time::{Duration, Instant};
 
 use simcore::job::{Inherited, JobKind, JobResult};
 
-use crate::store::StoredResult;
 use crate::study::Study;
 
 /// Where a job is.
@@ -104,10 +103,15 @@ pub struct Scheduler {
 }
 
 impl Scheduler {
-    /// The jobs of `study`, with what `stored` already holds marked done (a resumed run runs only
-    /// the rest). References that are not stored are ready first, then the dependents whose
-    /// reference is stored.
-    pub fn new(study: &Study, stored: &[(u32, StoredResult)], max_attempts: u32) -> Self {
+    /// The jobs of `study`, with the results `stored` yields (variant index and result, e.g. read
+    /// one at a time from the store) marked done: a resumed run runs only the rest. Of a stored
+    /// result only a reference's inherited values are kept. References that are not stored are
+    /// ready first, then the dependents whose reference is stored.
+    pub fn new(
+        study: &Study,
+        stored: impl IntoIterator<Item = (u32, JobResult)>,
+        max_attempts: u32,
+    ) -> Self {
         let n = study.variants.len();
         let mut s = Self {
             state: vec![JobState::Waiting; n],
@@ -132,11 +136,14 @@ impl Scheduler {
             }
         }
         for (idx, r) in stored {
-            if let Some(st) = s.state.get_mut(*idx as usize) {
+            if let Some(st) = s.state.get_mut(idx as usize) {
+                if *st == JobState::Done {
+                    continue;
+                }
                 *st = JobState::Done;
                 s.counts.done += 1;
-                if s.dependents.contains_key(idx) {
-                    s.inherited.insert(*idx, inherit(&r.result));
+                if s.dependents.contains_key(&idx) {
+                    s.inherited.insert(idx, inherit(&r));
                 }
             }
         }

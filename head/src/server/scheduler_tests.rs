@@ -48,7 +48,7 @@ fn references_are_dispatched_first_and_dependents_inherit_their_stored_values() 
     let n = st.variants.len();
     let refs = st.references();
     assert_eq!((n, refs), (8, 2));
-    let mut s = Scheduler::new(&st, &[], 4);
+    let mut s = Scheduler::new(&st, std::iter::empty(), 4);
     let t0 = Instant::now();
     // Only the references are ready: asking for everything gives just them.
     let got = s.take(1, "w1", 100, t0);
@@ -79,7 +79,7 @@ fn references_are_dispatched_first_and_dependents_inherit_their_stored_values() 
 #[test]
 fn an_expired_lease_is_dispatched_again_and_bounded_attempts_end_in_failure() {
     let st = study();
-    let mut s = Scheduler::new(&st, &[], 2);
+    let mut s = Scheduler::new(&st, std::iter::empty(), 2);
     let t0 = Instant::now();
     let ttl = Duration::from_secs(30);
     assert_eq!(s.take(1, "w1", 1, t0), vec![(0, 1)]);
@@ -130,7 +130,7 @@ fn a_resumed_run_skips_stored_jobs_and_reattaches_held_leases() {
             epoch: 1,
         },
     )];
-    let mut s = Scheduler::new(&st, &stored, 4);
+    let mut s = Scheduler::new(&st, stored.iter().map(|(i, s)| (*i, s.result.clone())), 4);
     let t0 = Instant::now();
     assert_eq!(s.counts().done, 1);
     // Reference 1 and reference 0's three dependents are ready.
@@ -157,7 +157,7 @@ fn a_resumed_run_skips_stored_jobs_and_reattaches_held_leases() {
 #[test]
 fn a_job_that_hangs_on_a_live_worker_is_given_up_after_the_job_timeout() {
     let st = study();
-    let mut s = Scheduler::new(&st, &[], 2);
+    let mut s = Scheduler::new(&st, std::iter::empty(), 2);
     let t0 = Instant::now();
     let (ttl, timeout) = (Duration::from_secs(30), Duration::from_secs(600));
     assert_eq!(s.take(1, "w1", 1, t0), vec![(0, 1)]);

@@ -5,6 +5,7 @@
 //! new ratio through a first-order low-pass filter (Eq 10). The CVT's ratio is continuous, its losses
 //! the pump and belt model of `gearbox_loss`.
 
+use crate::cache::Memo;
 use crate::components::gearbox_loss::{
     automatic_loss_table, dct_loss_table_with, manual_loss_table_with, AuLevel, CvtKind,
     CvtLossModel, LayshaftLossParams,
@@ -181,6 +182,61 @@ fn on_grids(t: &Table3) -> Result<Vec<GearLoss>> {
     (0..t.layers()).map(|k| GearLoss::new(t.layer(k))).collect()
 }
 
+/// The loss model of a gearbox: the rule of its technology for its ratios and rated torque (and
+/// final drive, which the layshaft rules use), on the grids the time-step loop reads.
+fn loss_model(
+    kind: GearboxKind,
+    ratios: &[f64],
+    rated_torque_nm: f64,
+    final_drive_ratio: f64,
+) -> Result<Loss> {
+    Ok(match kind {
+        GearboxKind::Cvt(k) => {
+            if ratios.len() != 2 || ratios[0] <= ratios[1] {
+                return Err(Error::param(
+                    "gearbox",
+                    "ratios",
+                    "a CVT takes [ratio_max, ratio_min] with ratio_max > ratio_min",
+                ));
+            }
+            Loss::Cvt(Box::new(CvtLossModel::new(
+                k,
+                ratios[1],
+                ratios[0],
+                rated_torque_nm,
+            )?))
+        }
+        _ => {
+            if ratios.windows(2).any(|w| w[1] >= w[0]) {
+                return Err(Error::param(
+                    "gearbox",
+                    "ratios",
+                    "gear ratios must decrease from first gear to top gear",
+                ));
+            }
+            Loss::Geared(on_grids(&match kind {
+                GearboxKind::Automatic(level) => {
+                    automatic_loss_table(ratios, level, rated_torque_nm)?
+                }
+                GearboxKind::Dct | GearboxKind::Manual => {
+                    let mut p = LayshaftLossParams::new(0.995, rated_torque_nm);
+                    p.final_drive_ratio = final_drive_ratio;
+                    if kind == GearboxKind::Dct {
+                        dct_loss_table_with(ratios, &p)?
+                    } else {
+                        manual_loss_table_with(ratios, &p)?
+                    }
+                }
+                GearboxKind::Cvt(_) => unreachable!("handled above"),
+            })?)
+        }
+    })
+}
+
+/// Loss models already built, by their inputs ([`loss_model`]): bounded so that a study of any
+/// size keeps a few megabytes of them (one per transmission and sized power in use).
+static LOSSES: Memo<(String, Vec<u64>, u64, u64), Loss> = Memo::new(256);
+
 /// The gearbox plant.
 #[derive(Debug, Clone)]
 pub struct Gearbox {
@@ -234,47 +290,20 @@ impl Gearbox {
                 format!("ratio {r} is outside (0.1, 20)"),
             ));
         }
-        let loss = match kind {
-            GearboxKind::Cvt(k) => {
-                if ratios.len() != 2 || ratios[0] <= ratios[1] {
-                    return Err(Error::param(
-                        "gearbox",
-                        "ratios",
-                        "a CVT takes [ratio_max, ratio_min] with ratio_max > ratio_min",
-                    ));
-                }
-                Loss::Cvt(Box::new(CvtLossModel::new(
-                    k,
-                    ratios[1],
-                    ratios[0],
-                    rated_torque_nm,
-                )?))
-            }
-            _ => {
-                if ratios.windows(2).any(|w| w[1] >= w[0]) {
-                    return Err(Error::param(
-                        "gearbox",
-                        "ratios",
-                        "gear ratios must decrease from first gear to top gear",
-                    ));
-                }
-                Loss::Geared(on_grids(&match kind {
-                    GearboxKind::Automatic(level) => {
-                        automatic_loss_table(&ratios, level, rated_torque_nm)?
-                    }
-                    GearboxKind::Dct | GearboxKind::Manual => {
-                        let mut p = LayshaftLossParams::new(0.995, rated_torque_nm);
-                        p.final_drive_ratio = final_drive_ratio;
-                        if kind == GearboxKind::Dct {
-                            dct_loss_table_with(&ratios, &p)?
-                        } else {
-                            manual_loss_table_with(&ratios, &p)?
-                        }
-                    }
-                    GearboxKind::Cvt(_) => unreachable!("handled above"),
-                })?)
-            }
-        };
+        // Built once per (technology, ratios, rated torque, final drive) and copied: the dependents
+        // of a sized reference share their box and engine, so most vehicles of a study find it.
+        let key = (
+            format!("{kind:?}"),
+            ratios.iter().map(|r| r.to_bits()).collect::<Vec<u64>>(),
+            rated_torque_nm.to_bits(),
+            final_drive_ratio.to_bits(),
+        );
+        let loss = LOSSES
+            .get_or_try_insert(key, || {
+                loss_model(kind, &ratios, rated_torque_nm, final_drive_ratio)
+            })?
+            .as_ref()
+            .clone();
         // Inertias of a passenger-car box: about 0.05 kg·m² at the input, 0.02 at the output.
         Ok(Self {
             name: name.to_string(),
