@@ -313,10 +313,10 @@ pub fn run(path: &Path, data: &Path, workers: Option<usize>, step: f64) -> Resul
     std::fs::create_dir_all(data).with_context(|| format!("creating {}", data.display()))?;
     let store = crate::store::Store::open(data, &study.name, study.hash, &text, true)?;
     let t0 = std::time::Instant::now();
-    let summary = crate::local::run_study(&study, &store, threads, step)?;
+    let (summary, store) = crate::local::run_study(&study, store, threads, step)?;
     let secs = t0.elapsed().as_secs_f64();
     let out = data.join("results.csv");
-    crate::local::write_csv(&study, &store, &out)?;
+    crate::local::write_csv(&study, store, &out)?;
     let cycles = summary.ran * study.cycles_per_variant();
     Ok(format!(
         "{}: {} variants ({} sized); ran {} jobs on {threads} threads in {secs:.1} s ({:.0} jobs/s, {:.0} cycles/s), {} already stored, {} conflicting results quarantined; results in {}\n",
@@ -344,7 +344,7 @@ fn open_store(data: &Path) -> Result<(crate::study::Study, crate::store::Store)>
 pub fn status(data: &Path) -> Result<String> {
     let (study, store) = open_store(data)?;
     let (mut stored, mut refs_done) = (0usize, 0usize);
-    store.scan_results(|i, _| -> Result<()> {
+    let store = store.scan(|i, _| -> Result<()> {
         stored += 1;
         if study
             .variants
@@ -387,7 +387,7 @@ pub fn export(data: &Path, format: &str, out: &Path) -> Result<String> {
         anyhow::bail!("--format `{format}`: only csv is written");
     }
     let (study, store) = open_store(data)?;
-    let rows = crate::local::write_csv(&study, &store, out)?;
+    let rows = crate::local::write_csv(&study, store, out)?;
     Ok(format!(
         "{} rows written to {} ({} of {} variants stored)\n",
         rows,

@@ -186,7 +186,7 @@ pub fn run_local(
     let (mut s, ok) = describe(&report);
     let out = data.join("results.csv");
     let store = crate::store::Store::open(data, &parsed.name, parsed.hash, &text, false)?;
-    crate::local::write_csv(&parsed, &store, &out)?;
+    crate::local::write_csv(&parsed, store, &out)?;
     s.push_str(&format!(
         "{n} local workers; results in {}\n",
         out.display()

@@ -31,8 +31,13 @@ pub struct RunSummary {
 
 /// Runs every job of a study that `store` does not hold yet, on `threads` threads: references
 /// first, then dependents with the values their (stored) reference was sized to. Results are
-/// committed in batches, each flushed before the next batch starts.
-pub fn run_study(study: &Study, store: &Store, threads: usize, step_s: f64) -> Result<RunSummary> {
+/// committed in batches, each flushed before the next batch starts. Gives the store back.
+pub fn run_study(
+    study: &Study,
+    mut store: Store,
+    threads: usize,
+    step_s: f64,
+) -> Result<(RunSummary, Store)> {
     // Done/total, rate and ETA on the terminal (hidden when stderr is not one).
     let bar = indicatif::ProgressBar::new(study.variants.len() as u64);
     bar.set_style(
@@ -60,7 +65,7 @@ pub fn run_study(study: &Study, store: &Store, threads: usize, step_s: f64) -> R
         // done, and the values each stored reference hands down.
         let mut done = vec![false; study.variants.len()];
         let mut inherit: HashMap<u32, (String, Inherited)> = HashMap::new();
-        store.scan_results(|idx, s| -> Result<()> {
+        store = store.scan(|idx, s| -> Result<()> {
             if let Some(d) = done.get_mut(idx as usize) {
                 *d = true;
             }
@@ -119,7 +124,7 @@ pub fn run_study(study: &Study, store: &Store, threads: usize, step_s: f64) -> R
         }
     }
     bar.finish_and_clear();
-    Ok(summary)
+    Ok((summary, store))
 }
 
 /// Cycles whose statistics get columns of their own.
@@ -138,7 +143,7 @@ const CYCLE_FIELDS: [&str; 6] = [
 /// Writes the export: one row per variant with its technologies, sizing provenance, figures and
 /// the run's provenance (study hash, simulator version, worker, attempt). The rows are streamed
 /// from the store one at a time, in variant order; returns the number written.
-pub fn write_csv(study: &Study, store: &Store, path: &Path) -> Result<usize> {
+pub fn write_csv(study: &Study, store: Store, path: &Path) -> Result<usize> {
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
     let mut header: Vec<String> = vec!["key".into()];
@@ -179,8 +184,7 @@ pub fn write_csv(study: &Study, store: &Store, path: &Path) -> Result<usize> {
     w.write_record(&header)?;
     let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
     let mut rows = 0;
-    for item in store.results() {
-        let (idx, stored) = item?;
+    store.scan(|idx, stored| -> Result<()> {
         let v = study
             .variants
             .get(idx as usize)
@@ -239,7 +243,8 @@ pub fn write_csv(study: &Study, store: &Store, path: &Path) -> Result<usize> {
         }
         w.write_record(&row)?;
         rows += 1;
-    }
+        Ok(())
+    })?;
     w.flush()?;
     Ok(rows)
 }

@@ -6,9 +6,10 @@
 //! A store refuses to open for another study, and a directory that holds no store or a damaged one
 //! is refused with the reason.
 //!
-//! Memory: sled keeps at most [`CACHE_CAPACITY_BYTES`] of pages in its cache, and the readers
-//! ([`Store::results`], [`Store::scan_results`]) hand out one record at a time, so a process using
-//! a store holds a bounded amount of it whatever the number of results stored.
+//! Memory: sled keeps at most [`CACHE_CAPACITY_BYTES`] of pages in its cache while it writes, and
+//! [`Store::scan`] hands out one record at a time, reopening the store every [`SCAN_CHUNK`]
+//! records, so a process using a store holds a bounded amount of it whatever the number of
+//! results stored.
 
 use std::path::{Path, PathBuf};
 
@@ -20,8 +21,14 @@ const FORMAT_VERSION: u8 = 1;
 /// Size of sled's page cache (bytes). sled's default is 1 GiB, which a head filled during a long
 /// run (2 GB resident at the end of the 520,800-variant tree together with the export); the
 /// writes are appends of small records and the reads sequential scans, which a small cache serves
-/// as well, so 64 MiB bounds the store's share of a head's memory.
-pub const CACHE_CAPACITY_BYTES: u64 = 64 * 1024 * 1024;
+/// as well, so 16 MiB bounds the store's share of a head's memory while it writes.
+pub const CACHE_CAPACITY_BYTES: u64 = 16 * 1024 * 1024;
+
+/// Records read through one sled handle in a scan ([`Store::scan`]) before the store is reopened.
+/// sled 0.34.7 keeps the pages a scan reads in memory past its cache capacity (about 1.5 kB per
+/// result read, measured), so a scan of the whole store on one handle would hold the whole store;
+/// reopening (a flush and a recovery from the last snapshot, milliseconds) releases them.
+pub const SCAN_CHUNK: usize = 16_384;
 
 /// What can go wrong with a store.
 #[derive(Debug, thiserror::Error)]
@@ -171,6 +178,11 @@ impl Store {
                 }
             }
         }
+        Self::with_trees(path, db, meta)
+    }
+
+    /// The store on an open database: its record trees.
+    fn with_trees(path: PathBuf, db: sled::Db, meta: sled::Tree) -> Result<Self, StoreError> {
         let results = Self::sled(&path, db.open_tree("results"))?;
         let quarantine = Self::sled(&path, db.open_tree("quarantine"))?;
         let failed = Self::sled(&path, db.open_tree("failed"))?;
@@ -182,6 +194,17 @@ impl Store {
             quarantine,
             failed,
         })
+    }
+
+    /// The same store through a new sled handle (what was applied is flushed first), which
+    /// releases the pages the old handle held.
+    fn reopened(self) -> Result<Self, StoreError> {
+        self.flush()?;
+        let path = self.path.clone();
+        drop(self);
+        let db = Self::open_db(&path)?;
+        let meta = Self::sled(&path, db.open_tree("meta"))?;
+        Self::with_trees(path, db, meta)
     }
 
     /// The study file text a store was created for (export and status need no study file). Opens
@@ -347,10 +370,12 @@ impl Store {
         Self::sled(&self.path, self.results.contains_key(idx.to_be_bytes()))
     }
 
-    /// The stored results in variant order, read one at a time from the store (nothing is
-    /// collected: memory does not grow with the number of results).
-    pub fn results(&self) -> impl Iterator<Item = Result<(u32, StoredResult), StoreError>> + '_ {
-        self.results.iter().map(move |kv| {
+    /// The stored results in variant order from variant `from` on, read one at a time.
+    fn results_from(
+        &self,
+        from: u32,
+    ) -> impl Iterator<Item = Result<(u32, StoredResult), StoreError>> + '_ {
+        self.results.range(from.to_be_bytes()..).map(move |kv| {
             let (k, v) = Self::sled(&self.path, kv)?;
             let idx =
                 u32::from_be_bytes(k.as_ref().try_into().map_err(|_| StoreError::Corrupt {
@@ -361,23 +386,47 @@ impl Store {
         })
     }
 
-    /// Calls `f` on each stored result in variant order, stopping at the first error (of the store
-    /// or of `f`); one record is held at a time.
-    pub fn scan_results<E: From<StoreError>>(
-        &self,
-        mut f: impl FnMut(u32, StoredResult) -> Result<(), E>,
-    ) -> Result<(), E> {
-        for r in self.results() {
-            let (idx, stored) = r?;
-            f(idx, stored)?;
-        }
-        Ok(())
+    /// Calls `f` on each stored result in variant order, one record at a time, stopping at the
+    /// first error (of the store or of `f`), and gives the store back. The store is reopened every
+    /// [`SCAN_CHUNK`] records, so the memory a scan holds does not grow with the store.
+    pub fn scan<E: From<StoreError>>(
+        self,
+        f: impl FnMut(u32, StoredResult) -> Result<(), E>,
+    ) -> Result<Self, E> {
+        self.scan_in_chunks(SCAN_CHUNK, f)
     }
 
-    /// Every stored result, by variant index, collected (for small stores and tests; a run and
-    /// the export read them with [`Store::results`]).
+    /// [`Store::scan`], reopening every `chunk` records.
+    fn scan_in_chunks<E: From<StoreError>>(
+        mut self,
+        chunk: usize,
+        mut f: impl FnMut(u32, StoredResult) -> Result<(), E>,
+    ) -> Result<Self, E> {
+        let mut from = Some(0u32);
+        while let Some(start) = from {
+            let mut read = 0;
+            from = None;
+            for r in self.results_from(start) {
+                let (idx, stored) = r?;
+                f(idx, stored)?;
+                read += 1;
+                if read == chunk {
+                    // The last index has no successor: the scan is over.
+                    from = idx.checked_add(1);
+                    break;
+                }
+            }
+            if from.is_some() {
+                self = self.reopened()?;
+            }
+        }
+        Ok(self)
+    }
+
+    /// Every stored result, by variant index, collected (for small stores, the operator's fetch
+    /// and tests; a run and the export read them with [`Store::scan`]).
     pub fn all(&self) -> Result<Vec<(u32, StoredResult)>, StoreError> {
-        self.results().collect()
+        self.results_from(0).collect()
     }
 
     /// Number of stored results.
@@ -450,6 +499,20 @@ mod tests {
             Store::open(dir.path(), "other", 8, "", true),
             Err(StoreError::OtherStudy { .. })
         ));
+        // A scan in chunks of two reopens the store between chunks and sees every record once.
+        let s = Store::open(dir.path(), "demo", 7, "", false).unwrap();
+        s.commit(&[(9, result("c", 80.0)), (10, result("d", 70.0))])
+            .unwrap();
+        let mut seen = Vec::new();
+        let s = s
+            .scan_in_chunks(2, |i, r| -> Result<(), StoreError> {
+                seen.push((i, r.result.engine_power_kw));
+                Ok(())
+            })
+            .unwrap();
+        assert_eq!(seen, vec![(3, 100.0), (4, 90.0), (9, 80.0), (10, 70.0)]);
+        assert_eq!(s.len(), 4, "the store is usable after the scan");
+        drop(s);
         let empty = tempfile::tempdir().unwrap();
         let e = Store::open(empty.path(), "demo", 7, "", false)
             .err()

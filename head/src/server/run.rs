@@ -78,18 +78,12 @@ impl Run {
         store.clear_failures()?;
         // The stored results are read one at a time: the scheduler keeps their job states and
         // the references' inherited values, never the results themselves.
-        let mut read_error = None;
-        let stored = store.results().map_while(|r| match r {
-            Ok((idx, s)) => Some((idx, s.result)),
-            Err(e) => {
-                read_error = Some(e);
-                None
-            }
-        });
-        let sched = Scheduler::new(&study, stored, opts.max_attempts);
-        if let Some(e) = read_error {
-            return Err(e.into());
-        }
+        let mut sched = Scheduler::unstarted(&study, opts.max_attempts);
+        let store = store.scan(|idx, s| -> Result<(), crate::store::StoreError> {
+            sched.mark_stored(idx, &s.result);
+            Ok(())
+        })?;
+        sched.queue_ready();
         let resumed = sched.counts().done;
         tracing::info!(study = %study.name, epoch, variants = study.variants.len(), resumed, "run started");
         let bar = indicatif::ProgressBar::with_draw_target(

@@ -103,15 +103,25 @@ pub struct Scheduler {
 }
 
 impl Scheduler {
-    /// The jobs of `study`, with the results `stored` yields (variant index and result, e.g. read
-    /// one at a time from the store) marked done: a resumed run runs only the rest. Of a stored
-    /// result only a reference's inherited values are kept. References that are not stored are
-    /// ready first, then the dependents whose reference is stored.
+    /// The jobs of `study`, with the results `stored` yields (variant index and result) marked
+    /// done: a resumed run runs only the rest. References that are not stored are ready first,
+    /// then the dependents whose reference is stored.
     pub fn new(
         study: &Study,
         stored: impl IntoIterator<Item = (u32, JobResult)>,
         max_attempts: u32,
     ) -> Self {
+        let mut s = Self::unstarted(study, max_attempts);
+        for (idx, r) in stored {
+            s.mark_stored(idx, &r);
+        }
+        s.queue_ready();
+        s
+    }
+
+    /// The jobs of `study`, none stored yet and none ready: mark what is stored with
+    /// [`Scheduler::mark_stored`] (e.g. while the store is scanned), then [`Scheduler::queue_ready`].
+    pub fn unstarted(study: &Study, max_attempts: u32) -> Self {
         let n = study.variants.len();
         let mut s = Self {
             state: vec![JobState::Waiting; n],
@@ -135,32 +145,41 @@ impl Scheduler {
                 s.dependents.entry(r).or_default().push(i as u32);
             }
         }
-        for (idx, r) in stored {
-            if let Some(st) = s.state.get_mut(idx as usize) {
-                if *st == JobState::Done {
-                    continue;
-                }
-                *st = JobState::Done;
-                s.counts.done += 1;
-                if s.dependents.contains_key(&idx) {
-                    s.inherited.insert(idx, inherit(&r));
-                }
+        s
+    }
+
+    /// A result found stored before the run started: the job is done, and a reference keeps the
+    /// values its dependents inherit (never the result itself).
+    pub fn mark_stored(&mut self, idx: u32, r: &JobResult) {
+        if let Some(st) = self.state.get_mut(idx as usize) {
+            if *st == JobState::Done {
+                return;
+            }
+            *st = JobState::Done;
+            self.counts.done += 1;
+            if self.dependents.contains_key(&idx) {
+                self.inherited.insert(idx, inherit(r));
             }
         }
-        let (refs, deps): (Vec<u32>, Vec<u32>) = (0..n as u32)
-            .filter(|&i| s.state[i as usize] == JobState::Waiting)
-            .partition(|&i| s.reference[i as usize].is_none());
+    }
+
+    /// Queues what can run once the stored results are marked: the references not stored, then
+    /// the dependents whose reference is stored.
+    pub fn queue_ready(&mut self) {
+        let n = self.state.len() as u32;
+        let (refs, deps): (Vec<u32>, Vec<u32>) = (0..n)
+            .filter(|&i| self.state[i as usize] == JobState::Waiting)
+            .partition(|&i| self.reference[i as usize].is_none());
         for i in refs {
-            s.make_ready(i);
+            self.make_ready(i);
         }
         for i in deps {
-            if let Some(r) = s.reference[i as usize] {
-                if s.state[r as usize] == JobState::Done {
-                    s.make_ready(i);
+            if let Some(r) = self.reference[i as usize] {
+                if self.state[r as usize] == JobState::Done {
+                    self.make_ready(i);
                 }
             }
         }
-        s
     }
 
     fn make_ready(&mut self, i: u32) {
