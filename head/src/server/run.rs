@@ -75,10 +75,16 @@ impl Run {
             .with_context(|| format!("creating the data directory {}", opts.data.display()))?;
         let store = Store::open(&opts.data, &study.name, study.hash, text, true)?;
         let (epoch, key) = store.begin_epoch()?;
-        let stored = store.all()?;
         store.clear_failures()?;
-        let sched = Scheduler::new(&study, &stored, opts.max_attempts);
-        let resumed = stored.len();
+        // The stored results are read one at a time: the scheduler keeps their job states and
+        // the references' inherited values, never the results themselves.
+        let mut sched = Scheduler::unstarted(&study, opts.max_attempts);
+        let store = store.scan(|idx, s| -> Result<(), crate::store::StoreError> {
+            sched.mark_stored(idx, &s.result);
+            Ok(())
+        })?;
+        sched.queue_ready();
+        let resumed = sched.counts().done;
         tracing::info!(study = %study.name, epoch, variants = study.variants.len(), resumed, "run started");
         let bar = indicatif::ProgressBar::with_draw_target(
             Some(study.variants.len() as u64),
