@@ -235,7 +235,7 @@ fn loss_model(
 
 /// Loss models already built, by their inputs ([`loss_model`]): bounded so that a study of any
 /// size keeps a few megabytes of them (one per transmission and sized power in use).
-static LOSSES: Memo<(String, Vec<u64>, u64, u64), Loss> = Memo::new(256);
+static LOSSES: Memo<(String, Vec<u64>, u64, u64), Loss> = Memo::new(1024);
 
 /// The gearbox plant.
 #[derive(Debug, Clone)]

@@ -181,8 +181,9 @@ impl EngineMap {
     /// once per process and copied after that (the memo's key is the whole design, every float
     /// printed exactly, so the copy is the map a new generation would give).
     pub fn generate(design: &EngineDesign) -> Result<EngineMap> {
-        /// Designs whose maps are kept: the catalog has 40, sized studies use those.
-        static MAPS: crate::cache::Memo<String, EngineMap> = crate::cache::Memo::new(128);
+        /// Designs whose maps are kept: a catalog technology at each sized power in use (a
+        /// reference and its dependents share one; about 30 KB each, so at most ~30 MB).
+        static MAPS: crate::cache::Memo<String, EngineMap> = crate::cache::Memo::new(1024);
         MAPS.get_or_try_insert(format!("{design:?}"), || generate::generate(design))
             .map(|m| EngineMap::clone(&m))
     }
