@@ -3,7 +3,8 @@
 //!
 //! Layout: `classes` (vehicle classes: road load, wheel radius, glider masses, accessory load,
 //! performance targets, Tables 40-54, 62-63, 71, 73), `transmissions` (Tables 1-2, 57-59),
-//! `engines` (Tables 64, 66 with the map generator's presets), `fuels` (Table 65, LHV, CO2),
+//! `engines` (Tables 64, 66 with the map generator's presets), `fuels` (Table 65, LHV, CO2), `test_fuel`
+//! (the fuel a vehicle is simulated on: IAV, Tier 2 E0, Tier 3 E10, diesel),
 //! `levels` (mass, aero and rolling-resistance reduction levels), `hdpuv` (heavy-duty pickups and
 //! vans: Tables 39, 44-46, 55, 60-61 and the HD weight regressions), `batpac` (battery packs:
 //! Tables 16-37), `electrification` (electric machines, SOC windows, fuel cell and hydrogen:
@@ -16,6 +17,7 @@ pub mod engines;
 pub mod fuels;
 pub mod hdpuv;
 pub mod levels;
+pub mod test_fuel;
 pub mod transmissions;
 pub mod validation;
 

@@ -17,10 +17,9 @@ use super::spec::VehicleSpec;
 use super::{MassBreakdown, Targets, Vehicle};
 use crate::catalog::classes::{lugging_speed_radps, ClassData};
 use crate::catalog::levels::{Fleet, LevelEffect};
-use crate::catalog::{engines, fuels, transmissions};
+use crate::catalog::{engines, test_fuel, transmissions};
 use crate::components::accessories::Accessories;
 use crate::components::chassis::{Chassis, RoadLoad};
-use crate::components::engine::Engine;
 use crate::components::engine_map::{EngineMap, FuelKind};
 use crate::components::final_drive::FinalDrive;
 use crate::components::gearbox::{Gearbox, GearboxKind};
@@ -82,9 +81,14 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
     if let Some(p) = e.power_kw {
         map = map.scaled_to_power(p * 1000.0)?;
     }
+    if e.displacement_l.is_some() || e.cylinders.is_some() {
+        let cylinders = e.cylinders.unwrap_or(map.cylinders);
+        let displacement_m3 = e.displacement_l.map_or(map.displacement_m3, |l| l * 1e-3);
+        map = map.with_geometry(displacement_m3, cylinders)?;
+    }
     let turbo = map.turbo;
     let fuel = map.fuel;
-    let engine = Engine::new(map)?;
+    let (engine, test_fuel) = test_fuel::engine_on(map, spec.fuel)?;
     let engine_kg = e
         .mass_kg
         .unwrap_or_else(|| engine_mass_kg(engine.peak_power_w / 1000.0, fuel, turbo));
@@ -318,7 +322,7 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
         powertrain: Powertrain::Conventional(Box::new(conv)),
         driver: Driver::default(),
         turbo,
-        co2_per_kg_fuel: fuels::co2_per_kg(fuel),
+        co2_per_kg_fuel: test_fuel.co2_per_kg(),
         masses: MassBreakdown {
             glider_kg,
             engine_kg,

@@ -4,27 +4,36 @@
 
 use std::path::Path;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::catalog::classes::{Performance, VehicleClass};
 use crate::catalog::levels::{Level, LevelKind};
+use crate::catalog::test_fuel::TestFuel;
 use crate::components::engine_map::EngineDesign;
 use crate::error::{Error, Result};
 
 /// A vehicle as the user describes it.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleSpec {
     /// Display name.
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     /// Vehicle class: fills road load, wheel radius, glider masses, accessory load, final drive and
     /// sizing targets from the catalog where the file does not give them.
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub class: Option<VehicleClass>,
     /// Performance category (with `class`).
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub performance: Option<Performance>,
+    /// Test fuel (`iav_gasoline`, `tier2_e0`, `tier3_e10`, `diesel`; default: the fuel the
+    /// engine map was made on, the report's IAV gasoline or the SwRI diesel).
+    #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fuel: Option<TestFuel>,
     /// Engine.
     pub engine: EngineSpec,
     /// Transmission and final drive.
@@ -51,138 +60,184 @@ pub struct VehicleSpec {
 
 /// Technology levels by name (report "Lightweighting", "Aerodynamic Drag Reduction" and "Rolling
 /// Resistance Reduction Technologies").
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct LevelSpec {
     /// Mass reduction level (`MR0`..`MR5`): glider masses except safety systems.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub mass_reduction: Option<String>,
     /// Drag reduction level (`AERO0`..`AERO4`): drag coefficient.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub aero: Option<String>,
     /// Rolling-resistance reduction level (`ROLL0`..`ROLL3`): both rolling coefficients.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rolling: Option<String>,
 }
 
 /// Engine: a catalog name, a full design, or a measured map file; optionally scaled to a power.
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct EngineSpec {
     /// Catalog engine (`eng01`).
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub catalog: Option<String>,
     /// Full technology description for the map generator.
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub design: Option<EngineDesign>,
     /// Measured map (CSV: speed_rpm, torque_nm, fuel_gps), relative to the vehicle file.
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub map_csv: Option<String>,
     /// Peak power to scale the engine to (kW).
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub power_kw: Option<f64>,
     /// Engine mass (kg); default: the report's regression on power.
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub mass_kg: Option<f64>,
+    /// Displacement (L) of the engine, recorded on the map after power scaling (0.5-10 L).
+    #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub displacement_l: Option<f64>,
+    /// Number of cylinders, recorded on the map after power scaling (2-16).
+    #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cylinders: Option<u32>,
 }
 
 /// Transmission: a catalog name or a kind with ratios.
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct TransmissionSpec {
     /// Catalog transmission (`6AU`, `10AU+`, `6DCT`, `CVT`, `6DM`...).
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub catalog: Option<String>,
     /// Kind when not from the catalog: `automatic`, `dct`, `manual` or `cvt`.
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub kind: Option<String>,
     /// Automatic efficiency level: `au`, `au+` or `au++` (default `au`); CVT: `cvt` or `cvt+`.
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub level: Option<String>,
     /// Gear ratios, first gear first (CVT: `[ratio_max, ratio_min]`).
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub ratios: Option<Vec<f64>>,
     /// Final drive ratio (default: Tables 57-58 for the class).
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub final_drive: Option<f64>,
     /// Gearbox mass (kg, default Table 63).
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub mass_kg: Option<f64>,
     /// Final drive mass (kg, default Table 62).
     #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub final_drive_mass_kg: Option<f64>,
 }
 
 /// Glider masses (kg) of Tables 47-54 and the test load.
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
     /// Body.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub body_kg: Option<f64>,
     /// Chassis.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub chassis_kg: Option<f64>,
     /// Interior.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub interior_kg: Option<f64>,
     /// Safety systems.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub safety_kg: Option<f64>,
     /// Thermal system.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub thermal_kg: Option<f64>,
     /// Brake mechanism.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub brakes_kg: Option<f64>,
     /// Steering.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub steering_kg: Option<f64>,
     /// Electrical accessories.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub electrical_kg: Option<f64>,
     /// Any other mass (kg), e.g. a measured difference to the curb weight.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub other_kg: Option<f64>,
     /// Test load above curb (kg; default 300 lb as in EPA test weights).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub test_load_kg: Option<f64>,
 }
 
 /// Road load: drag coefficient and frontal area (rolling in the wheel), or EPA coastdown targets.
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct RoadLoadSpec {
     /// Drag coefficient.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub cd: Option<f64>,
     /// Frontal area (m²).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub frontal_area_m2: Option<f64>,
     /// Rolling-resistance constant (default 0.009).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rr_c1: Option<f64>,
     /// Rolling-resistance speed term (s/m, default 0.00012).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rr_c2_s_per_m: Option<f64>,
     /// EPA coastdown target A (lbf).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub a_lbf: Option<f64>,
     /// EPA coastdown target B (lbf/mph); may be negative.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub b_lbf_per_mph: Option<f64>,
     /// EPA coastdown target C (lbf/mph²).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub c_lbf_per_mph2: Option<f64>,
     /// Equivalent test weight (lb), required with the coastdown coefficients.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub etw_lb: Option<f64>,
 }
 
 /// Wheels.
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct WheelSpec {
     /// Effective rolling radius (m; default Table 43).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub radius_m: Option<f64>,
     /// Inertia of all four wheels (kg·m²; default from the radius).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub inertia_kgm2: Option<f64>,
 }
 
 /// Accessory load.
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct AccessorySpec {
     /// Constant base load (W; default Table 71).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub power_w: Option<f64>,
 }
 
 /// Sizing targets.
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct TargetSpec {
     /// 0-60 mph time (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub zero_to_sixty_s: Option<f64>,
     /// 50-80 mph time (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub fifty_to_eighty_s: Option<f64>,
 }
 
@@ -225,6 +280,7 @@ impl VehicleSpec {
             name: Some(key.trim().to_string()),
             class: Some(parts[0].parse()?),
             performance: Some(parts[1].parse()?),
+            fuel: None,
             engine: EngineSpec {
                 catalog: Some(parts[2].into()),
                 ..EngineSpec::default()
@@ -285,6 +341,15 @@ impl VehicleSpec {
         }
         positive("engine.power_kw", e.power_kw, 10.0, 1000.0)?;
         positive("engine.mass_kg", e.mass_kg, 20.0, 2000.0)?;
+        positive("engine.displacement_l", e.displacement_l, 0.5, 10.0)?;
+        if let Some(n) = e.cylinders {
+            if !(2..=16).contains(&n) {
+                return bad(
+                    "engine.cylinders",
+                    format!("{n} is outside the valid range [2, 16]"),
+                );
+            }
+        }
         if let Some(d) = &e.design {
             d.validate().map_err(|err| Error::Spec {
                 file: file.into(),

@@ -234,6 +234,39 @@ impl EngineMap {
         })
     }
 
+    /// The same map recording the engine's own geometry (displacement in m³, cylinder count), as a
+    /// vehicle file gives it. It records the geometry only: torque and fuel stay those of the
+    /// power-scaled map. A deactivation map keeps its fraction of firing cylinders.
+    pub fn with_geometry(self, displacement_m3: f64, cylinders: u32) -> Result<EngineMap> {
+        if !(displacement_m3.is_finite() && displacement_m3 > 0.0) {
+            return Err(Error::param(
+                "engine_map",
+                "displacement_m3",
+                format!("{displacement_m3} must be > 0"),
+            ));
+        }
+        if cylinders < 2 {
+            return Err(Error::param(
+                "engine_map",
+                "cylinders",
+                format!("{cylinders} must be at least 2"),
+            ));
+        }
+        let before = self.cylinders.max(1);
+        Ok(EngineMap {
+            displacement_m3,
+            cylinders,
+            deac: self.deac.map(|d| DeacMap {
+                active_cylinders: ((f64::from(d.active_cylinders) / f64::from(before)
+                    * f64::from(cylinders))
+                .round() as u32)
+                    .clamp(1, cylinders - 1),
+                ..d
+            }),
+            ..self
+        })
+    }
+
     /// Parses a measured map in long CSV format: header `speed_rpm,torque_nm,fuel_gps`, one row
     /// per point of a full rectangular grid, rows in any order. Optional per-speed columns
     /// `wot_torque_nm`, `ctt_torque_nm`, `na_torque_nm`, `deac_max_torque_nm` with
