@@ -23,8 +23,8 @@ use serde::{Deserialize, Serialize};
 use crate::catalog::fuels;
 use crate::components::engine::Engine;
 use crate::components::engine_map::{
-    EngineMap, FuelKind, DIESEL_DENSITY_KG_PER_M3, DIESEL_LHV_J_PER_KG,
-    GASOLINE_DENSITY_KG_PER_M3, GASOLINE_LHV_J_PER_KG,
+    EngineMap, FuelKind, DIESEL_DENSITY_KG_PER_M3, DIESEL_LHV_J_PER_KG, GASOLINE_DENSITY_KG_PER_M3,
+    GASOLINE_LHV_J_PER_KG,
 };
 use crate::error::{Error, Result};
 

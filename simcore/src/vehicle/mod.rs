@@ -1,7 +1,11 @@
 //! A runnable vehicle: its body, powertrain and driver, built once from a [`spec::VehicleSpec`];
 //! and the masses it was built from (for sizing and reporting).
+//!
+//! Layout: `spec` (the vehicle file), `build` (spec to vehicle), `epa_testcar` (rows of EPA's
+//! Test Car List to vehicle files, by documented rules).
 
 pub mod build;
+pub mod epa_testcar;
 pub mod spec;
 
 use serde::Serialize;

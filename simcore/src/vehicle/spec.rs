@@ -516,12 +516,26 @@ fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> Error {
         .span()
         .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
     let msg = e.message().to_string();
+    // A value the parser refuses (an unknown variant such as `fuel = "e85"`): the key on its line.
+    let key_at_span = || {
+        let s = e.span()?;
+        let start = text[..s.start.min(text.len())]
+            .rfind('\n')
+            .map_or(0, |i| i + 1);
+        let (key, _) = text[start..].split_once('=')?;
+        Some(key.trim().to_string()).filter(|k| !k.is_empty() && !k.contains('\n'))
+    };
     let field = msg
         .split('`')
         .nth(1)
         .filter(|_| msg.starts_with("unknown field") || msg.starts_with("missing field"))
-        .unwrap_or("(syntax)")
-        .to_string();
+        .map(str::to_string)
+        .or_else(|| {
+            msg.starts_with("unknown variant")
+                .then(key_at_span)
+                .flatten()
+        })
+        .unwrap_or_else(|| "(syntax)".to_string());
     Error::Spec {
         file: file.into(),
         field,
