@@ -127,6 +127,17 @@ enum Command {
         #[command(subcommand)]
         what: CatalogCommand,
     },
+    /// Build measured vehicles (rows of EPA's Test Car List) by the documented rules, run the
+    /// two-cycle procedure and print the error table (docs/validation.md).
+    Validate(crate::validate_cmd::ValidateArgs),
+    /// Write the vehicle file of every row of an EPA Test Car List file, and the refused rows.
+    ImportEpa {
+        /// Measured vehicles (CSV in the Test Car List layout).
+        file: PathBuf,
+        /// Folder for the vehicle files and refused.csv.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Size the engine of a vehicle to its class's performance targets (Table 73, 6 % grade).
     Size {
         /// Vehicle file (TOML).
@@ -217,6 +228,8 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(args) => crate::commands::simulate(&args),
+        Command::Validate(args) => crate::validate_cmd::validate(&args),
+        Command::ImportEpa { file, out } => crate::validate_cmd::import_epa(&file, &out),
         Command::Size { vehicle, json } => crate::commands::size(&vehicle, json),
         Command::Plan { study, json } => crate::commands::plan(&study, json),
         Command::Status { data } => crate::commands::status(&data),

@@ -12,6 +12,9 @@
 //! - [`catalog_cmd`]: the `catalog` command (the technology catalog as tables or JSON).
 //! - [`launch`]: `cafesim run` (a head and local worker processes), `cafesim head`, and the
 //!   operator client commands.
+//! - [`validate_cmd`], [`validate_stats`]: `cafesim validate` (measured vehicles of EPA's Test
+//!   Car List through the two-cycle procedure, error table) and `cafesim import-epa` (the same
+//!   rows as vehicle files); the statistics (median, nearest-rank P90, groups).
 //! - [`server`]: the head proper: gRPC services, the event loop that owns the scheduler, leases,
 //!   the store writer.
 
@@ -24,3 +27,5 @@ pub mod plot;
 pub mod server;
 pub mod store;
 pub mod study;
+pub mod validate_cmd;
+pub mod validate_stats;

@@ -242,7 +242,16 @@ pub fn read(file: &str, text: &str) -> Result<Vec<RowOutcome>> {
                 continue;
             }
         };
-        let line = rec.position().map_or(line, |p| p.line() as usize);
+        // The line from the record's byte offset: the reader counts a CRLF file's lines one short
+        // and puts the record's start on the `\n` of the line before.
+        let line = rec.position().map_or(line, |p| {
+            let bytes = text.as_bytes();
+            let mut at = (p.byte() as usize).min(bytes.len());
+            while at < bytes.len() && (bytes[at] == b'\n' || bytes[at] == b'\r') {
+                at += 1;
+            }
+            bytes[..at].iter().filter(|b| **b == b'\n').count() + 1
+        });
         let raw_key = ident
             .iter()
             .map(|c| c.and_then(|c| rec.get(c)).unwrap_or(""))
@@ -464,7 +473,7 @@ pub fn build_row(row: &TestCarRow) -> std::result::Result<TestCar, String> {
         targets: TargetSpec::default(),
         levels: LevelSpec::default(),
     };
-    spec.validate(&key).map_err(|e| e.to_string())?;
+    spec.validate("vehicle").map_err(|e| e.to_string())?;
     Ok(TestCar { spec, notes })
 }
 

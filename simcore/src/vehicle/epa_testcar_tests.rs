@@ -95,6 +95,16 @@ fn refusals_name_line_and_column() {
     );
     let out = read("t.csv", &text).expect("header");
     assert_eq!(out.len(), 6);
+    assert_eq!(
+        out.iter().map(|o| o.line).collect::<Vec<_>>(),
+        [2, 3, 4, 5, 6, 7]
+    );
+    let crlf = read("t.csv", &text.replace('\n', "\r\n")).expect("CRLF");
+    assert_eq!(
+        crlf.iter().map(|o| o.line).collect::<Vec<_>>(),
+        [2, 3, 4, 5, 6, 7]
+    );
+    assert_eq!(crlf[1].vehicle, out[1].vehicle);
     assert!(out[0].vehicle.is_ok());
     let reason = |i: usize| out[i].vehicle.clone().expect_err("refused");
     assert!(

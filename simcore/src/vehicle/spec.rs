@@ -39,23 +39,28 @@ pub struct VehicleSpec {
     /// Transmission and final drive.
     pub transmission: TransmissionSpec,
     /// Glider and test load masses.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_default")]
     pub body: BodySpec,
     /// Road load.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_default")]
     pub road_load: RoadLoadSpec,
     /// Wheels.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_default")]
     pub wheel: WheelSpec,
     /// Accessory load.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_default")]
     pub accessories: AccessorySpec,
     /// Performance targets for sizing (default: the class's Table 73 row).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_default")]
     pub targets: TargetSpec,
     /// Technology levels applied to the glider, drag and rolling resistance.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_default")]
     pub levels: LevelSpec,
+}
+
+/// True for a section left at its default (not written back to a file).
+fn is_default<T: Default + PartialEq>(t: &T) -> bool {
+    *t == T::default()
 }
 
 /// Technology levels by name (report "Lightweighting", "Aerodynamic Drag Reduction" and "Rolling
