@@ -155,7 +155,10 @@ impl std::str::FromStr for TestFuel {
 /// are scaled by `LHV_map / LHV_fuel` (same fuel energy at each operating point) and the plant
 /// takes the fuel's heating value and density. A fuel of the other kind (gasoline on a diesel
 /// engine or the reverse) is refused naming the field `fuel`. On the map's own fuel nothing is
-/// changed.
+/// changed. The plant's map then holds the test fuel's rates while its `fuel` kind (and so the
+/// map-level `efficiency_at`, used by the controls only to compare points) keeps the map fuel's
+/// heating value; the plant's `lhv_j_per_kg` and `density_kg_per_m3`, which the procedures and
+/// the summaries read, are the test fuel's.
 pub fn engine_on(map: EngineMap, fuel: Option<TestFuel>) -> Result<(Engine, TestFuel)> {
     let own = TestFuel::of_map(map.fuel);
     let fuel = fuel.unwrap_or(own);

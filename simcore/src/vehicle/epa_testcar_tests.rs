@@ -126,3 +126,17 @@ fn refusals_name_line_and_column() {
         "{no_col}"
     );
 }
+
+#[test]
+fn a_built_spec_reads_back_from_its_toml() {
+    let r = row("MAKE,Car,ID1,0,2022,car,1.8,140,,1,AMS,x,7,F,3000,3.5,30,25,-0.2,0.02,Tier 2 Cert Gasoline,30,45,35.2,x");
+    let car = build_row(&r).expect("builds");
+    assert!(
+        car.notes.iter().any(|n| n.contains("cylinders blank")),
+        "{:?}",
+        car.notes
+    );
+    let text = toml::to_string(&car.spec).expect("toml");
+    let back = crate::vehicle::VehicleSpec::from_toml_str("back.toml", &text).expect("reads");
+    assert_eq!(back, car.spec);
+}
