@@ -307,7 +307,11 @@ fn row_error(
                     })
                     .copied()
                     .unwrap_or("?");
-                format!("line {line}: column `{missing}`: {}", err.kind())
+                format!(
+                    "line {line}: column `{missing}` is missing (the row ends after {} fields: {})",
+                    rec.len(),
+                    err.kind()
+                )
             }
         },
         _ => format!("line {line}: {e}"),

@@ -118,6 +118,11 @@ fn refusals_name_line_and_column() {
     assert!(reason(4).contains("trans_type_code `XX`"), "{}", reason(4));
     // 1500 hp = 1118.5 kW, beyond the vehicle file's 1000 kW.
     assert!(reason(5).contains("engine.power_kw"), "{}", reason(5));
+    let short = read("t.csv", &format!("{HEADER}\nM,G,ID,0,2022,car,2.0\n")).expect("header");
+    assert_eq!(
+        short[0].vehicle.clone().expect_err("short row"),
+        "line 2: column `rated_hp` is missing (the row ends after 7 fields: expected field, but got end of row)"
+    );
     let no_col = read("t.csv", "make,model\nA,B\n").expect_err("no columns");
     assert!(
         no_col
