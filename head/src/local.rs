@@ -60,6 +60,11 @@ pub fn run_study(
         procedures: study.procedures.clone(),
         step_s,
     };
+    // The variants some other variant inherits from.
+    let mut referenced = vec![false; study.variants.len()];
+    for r in study.variants.iter().filter_map(|v| v.reference) {
+        referenced[r as usize] = true;
+    }
     for range in [0..n_ref, n_ref..study.variants.len()] {
         // What is stored, read from the store without holding the results: which variants are
         // done, and the values each stored reference hands down.
@@ -69,11 +74,7 @@ pub fn run_study(
             if let Some(d) = done.get_mut(idx as usize) {
                 *d = true;
             }
-            if study
-                .variants
-                .get(idx as usize)
-                .is_some_and(|v| v.reference.is_none())
-            {
+            if referenced.get(idx as usize).copied().unwrap_or(false) {
                 let inherited = Inherited {
                     engine_power_kw: s.result.engine_power_kw,
                     engine_mass_kg: s.result.engine_mass_kg,

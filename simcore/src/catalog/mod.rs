@@ -122,3 +122,26 @@ impl CsvTable {
             })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::CsvTable;
+
+    #[test]
+    fn an_embedded_table_is_parsed_once_and_equals_its_text() {
+        const T: &str = "a,b\nx,1.5\ny,2\n";
+        let t = CsvTable::parse("t.csv", T).unwrap();
+        assert!(Arc::ptr_eq(&t, &CsvTable::parse("t.csv", T).unwrap()));
+        assert_eq!(
+            (t.header.clone(), t.rows.len()),
+            (vec!["a".to_string(), "b".to_string()], 2)
+        );
+        assert_eq!(
+            t.num(t.find("y").unwrap(), t.col("b").unwrap()).unwrap(),
+            2.0
+        );
+        assert!(CsvTable::parse("bad.csv", "a,b\nx\n").is_err());
+    }
+}

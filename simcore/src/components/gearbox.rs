@@ -428,6 +428,37 @@ mod tests {
     }
 
     #[test]
+    fn a_box_built_again_shares_the_loss_model_of_the_first_and_another_rating_does_not() {
+        let first = six_speed_automatic();
+        let again = six_speed_automatic();
+        let model =
+            super::loss_model(GearboxKind::Automatic(AuLevel::Au), &R6, 300.0, 3.3).unwrap();
+        let uprated = Gearbox::new(
+            "6AU",
+            GearboxKind::Automatic(AuLevel::Au),
+            R6.to_vec(),
+            450.0,
+            3.3,
+        )
+        .unwrap();
+        let super::Loss::Geared(fresh) = model else {
+            panic!("an automatic has a loss per gear")
+        };
+        for gear in 1..=6 {
+            for (w, t) in [(50.0, 20.0), (200.0, 150.0), (400.0, -80.0)] {
+                let (a, b) = (
+                    first.loss_torque(gear, R6[gear - 1], w, t),
+                    again.loss_torque(gear, R6[gear - 1], w, t),
+                );
+                assert_eq!(a.to_bits(), b.to_bits());
+                assert_eq!(a.to_bits(), fresh[gear - 1].at(w, t).to_bits());
+                // The automatic rule's drag and share scale with the rated torque.
+                assert_ne!(a, uprated.loss_torque(gear, R6[gear - 1], w, t));
+            }
+        }
+    }
+
+    #[test]
     fn hot_automatic_tables_are_read_as_lines_and_others_as_tables_without_changing_them() {
         let au = automatic_loss_table(&R6, AuLevel::Au, 300.0).unwrap();
         let loss = super::on_grids(&au).unwrap();

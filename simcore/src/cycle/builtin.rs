@@ -191,6 +191,18 @@ fn phases_of(cycle: &str, duration_s: f64) -> Result<Vec<Phase>> {
 #[cfg(test)]
 mod tests {
     use std::path::Path;
+    use std::sync::Arc;
+
+    #[test]
+    fn a_sampled_builtin_is_the_resampled_cycle_and_is_shared_per_step() {
+        for c in BuiltinCycle::ALL {
+            let s = c.sampled(0.1).unwrap();
+            assert_eq!(*s, DriveCycle::builtin(c).resample(0.1).unwrap());
+            assert!(Arc::ptr_eq(&s, &c.sampled(0.1).unwrap()));
+            assert_eq!(c.sampled(0.5).unwrap().dt_s, 0.5);
+        }
+        assert!(BuiltinCycle::Udds.sampled(0.0).is_err());
+    }
 
     use super::{io, BuiltinCycle, PHASES_CSV};
     use crate::cycle::DriveCycle;

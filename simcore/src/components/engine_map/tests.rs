@@ -409,3 +409,17 @@ fn csv_path_reads_and_reports_io_errors() {
         Err(Error::Io { .. })
     ));
 }
+
+#[test]
+fn a_generated_map_is_the_generators_output_the_first_and_the_later_times() {
+    let d = EngineDesign::preset("eng12").unwrap();
+    let fresh = super::generate::generate(&d).unwrap();
+    assert_eq!(EngineMap::generate(&d).unwrap(), fresh);
+    assert_eq!(EngineMap::generate(&d).unwrap(), fresh, "from the memo");
+    // Another design (here only the friction constant differs) is generated anew.
+    let other = EngineDesign {
+        fmep_constant_bar: d.fmep_constant_bar + 0.05,
+        ..d
+    };
+    assert!(EngineMap::generate(&other).unwrap().idle_fuel_kgps > fresh.idle_fuel_kgps);
+}
