@@ -120,17 +120,15 @@ fn an_expired_lease_is_dispatched_again_and_bounded_attempts_end_in_failure() {
 #[test]
 fn a_resumed_run_skips_stored_jobs_and_reattaches_held_leases() {
     let st = study();
-    let stored = vec![(
-        0u32,
-        StoredResult {
-            result: result(&st, 0, 99.0),
-            worker: "w".into(),
-            attempt: 1,
-            committed_unix_ns: 1,
-            epoch: 1,
-        },
-    )];
-    let mut s = Scheduler::new(&st, stored.iter().map(|(i, s)| (*i, s.result.clone())), 4);
+    // A stored reference, as a head's start reads it from the store: only its result is used.
+    let stored = StoredResult {
+        result: result(&st, 0, 99.0),
+        worker: "w".into(),
+        attempt: 1,
+        committed_unix_ns: 1,
+        epoch: 1,
+    };
+    let mut s = Scheduler::new(&st, [(0u32, stored.result)], 4);
     let t0 = Instant::now();
     assert_eq!(s.counts().done, 1);
     // Reference 1 and reference 0's three dependents are ready.
