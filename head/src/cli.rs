@@ -121,6 +121,13 @@ enum Command {
         /// Print one JSON object instead of the table.
         #[arg(long)]
         json: bool,
+        /// Size every reference (without running procedures or dependents) and report each
+        /// failure with its reason; exits non-zero if any reference cannot be sized.
+        #[arg(long)]
+        check_sizing: bool,
+        /// Threads for --check-sizing (default: one per core).
+        #[arg(long, requires = "check_sizing")]
+        threads: Option<usize>,
     },
     /// Print the technology catalog, or write an engine's generated map.
     Catalog {
@@ -218,7 +225,18 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => crate::commands::simulate(&args),
         Command::Size { vehicle, json } => crate::commands::size(&vehicle, json),
-        Command::Plan { study, json } => crate::commands::plan(&study, json),
+        Command::Plan {
+            study,
+            json,
+            check_sizing,
+            threads,
+        } => {
+            if check_sizing {
+                crate::check_sizing::check_sizing(&study, json, threads)
+            } else {
+                crate::commands::plan(&study, json)
+            }
+        }
         Command::Status { data } => crate::commands::status(&data),
         Command::Export { data, format, out } => crate::commands::export(&data, &format, &out),
         Command::Run {

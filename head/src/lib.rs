@@ -3,6 +3,7 @@
 //!
 //! # Layout
 //! - [`cli`]: the `cafesim` command line.
+//! - [`check_sizing`]: `cafesim plan --check-sizing` (every reference of a study sized, nothing run).
 //! - [`commands`]: the `simulate` and `size` commands (vehicle file in, summary out).
 //! - [`store`]: the sled result store (first commit wins, flushed before it counts).
 //! - [`study`]: study files, their validation and expansion into variants and references.
@@ -16,6 +17,7 @@
 //!   the store writer.
 
 pub mod catalog_cmd;
+pub mod check_sizing;
 pub mod cli;
 pub mod commands;
 pub mod launch;

@@ -72,10 +72,7 @@ pub fn run_study(study: &Study, store: &Store, threads: usize, step_s: f64) -> R
                                 let reference = stored.get(&r).with_context(|| {
                                     format!("the reference of {} is not stored", study.key(v))
                                 })?;
-                                let inherited = Inherited {
-                                    engine_power_kw: reference.result.engine_power_kw,
-                                    engine_mass_kg: reference.result.engine_mass_kg,
-                                };
+                                let inherited = Inherited::from_result(&reference.result);
                                 JobKind::Dependent {
                                     reference: reference.result.key.clone(),
                                     inherited,
@@ -120,8 +117,9 @@ const CYCLE_FIELDS: [&str; 6] = [
     "time_in_gear_s",
 ];
 
-/// Writes the export: one row per variant with its technologies, sizing provenance, figures and
-/// the run's provenance (study hash, simulator version, worker, attempt).
+/// Writes the export: one row per variant with its technologies, sizing provenance (with the
+/// reference's binding constraint and achieved 0-30, 0-60, 50-80 mph times, grade and top speeds,
+/// which its dependents carry), figures and the run's provenance (study hash, simulator version, worker, attempt).
 pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) -> Result<()> {
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
@@ -136,6 +134,11 @@ pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) ->
             "curb_mass_kg",
             "test_mass_kg",
             "binding_constraint",
+            "zero_to_thirty_s",
+            "zero_to_sixty_s",
+            "fifty_to_eighty_s",
+            "grade_speed_mph",
+            "top_speed_mph",
             "ftp_gal_per_100mi",
             "hwfet_gal_per_100mi",
             "combined_gal_per_100mi",
@@ -176,7 +179,20 @@ pub fn write_csv(study: &Study, results: &[(u32, StoredResult)], path: &Path) ->
         row.push(format!("{}", r.engine_mass_kg));
         row.push(format!("{}", r.curb_mass_kg));
         row.push(format!("{}", r.test_mass_kg));
-        row.push(r.binding.map_or(String::new(), |b| format!("{b:?}")));
+        // The reference's binding constraint and achieved figures, carried by its dependents
+        // (empty for results stored before the figures were recorded).
+        let binding = r.sizing.map(|f| f.binding).or(r.binding);
+        row.push(binding.map_or(String::new(), |b| format!("{b:?}")));
+        let f = r.sizing;
+        for x in [
+            f.map(|f| f.zero_to_thirty_s),
+            f.map(|f| f.zero_to_sixty_s),
+            f.map(|f| f.fifty_to_eighty_s),
+            f.map(|f| f.grade_speed_mph),
+            f.map(|f| f.top_speed_mph),
+        ] {
+            row.push(opt(x));
+        }
         for x in [
             r.ftp_gal_per_100mi,
             r.hwfet_gal_per_100mi,

@@ -194,6 +194,20 @@ fn run_writes_one_row_per_variant_and_dependents_carry_their_reference_power() {
         .iter()
         .map(|r| (&r[0], &r[col("engine_power_kw")]))
         .collect();
+    // The reference's sizing figures and binding constraint, which its dependents carry.
+    let sized_cols = [
+        "binding_constraint",
+        "zero_to_thirty_s",
+        "zero_to_sixty_s",
+        "fifty_to_eighty_s",
+        "grade_speed_mph",
+        "top_speed_mph",
+    ];
+    let figures = |r: &csv::StringRecord| -> Vec<String> {
+        sized_cols.iter().map(|c| r[col(c)].to_string()).collect()
+    };
+    let by_key: std::collections::HashMap<&str, Vec<String>> =
+        rows.iter().map(|r| (&r[0], figures(r))).collect();
     let mut inherited = 0;
     for row in &rows {
         if &row[col("sized_or_inherited")] == "inherited" {
@@ -204,8 +218,17 @@ fn run_writes_one_row_per_variant_and_dependents_carry_their_reference_power() {
                 "{} inherits {}",
                 &row[0], reference
             );
+            assert_eq!(by_key[&row[0]], by_key[reference], "{} carries", &row[0]);
         } else {
             assert!(row[col("binding_constraint")].len() > 3);
+            // A reference sized to an acceleration target meets it within 0.1 s (Table 73:
+            // 9 s for midsize base, the demo's class).
+            let t060: f64 = row[col("zero_to_sixty_s")].parse().unwrap();
+            let t5080: f64 = row[col("fifty_to_eighty_s")].parse().unwrap();
+            let t030: f64 = row[col("zero_to_thirty_s")].parse().unwrap();
+            assert!(t060.max(t5080) <= 9.1 && t030 < t060, "{}", &row[0]);
+            let top: f64 = row[col("top_speed_mph")].parse().unwrap();
+            assert!(top > 100.0, "{} top speed {top}", &row[0]);
         }
     }
     assert_eq!(inherited, 288 - 16);

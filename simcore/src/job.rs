@@ -11,28 +11,86 @@ use crate::sim::SimOptions;
 use crate::sizing::{size, Constraint};
 use crate::vehicle::{build, VehicleSpec};
 
+/// What a reference's sizing achieved (report "Vehicle Technical Specifications": the figures the
+/// engine was sized to), recorded on the reference's result and carried to each dependent's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SizedFigures {
+    /// 0-30 mph from initial vehicle movement (s).
+    pub zero_to_thirty_s: f64,
+    /// 0-60 mph from initial vehicle movement (s).
+    pub zero_to_sixty_s: f64,
+    /// 50-80 mph (s).
+    pub fifty_to_eighty_s: f64,
+    /// Sustained speed on the 6 % grade at the grade mass (mph).
+    pub grade_speed_mph: f64,
+    /// Top speed on the level at test mass (mph).
+    pub top_speed_mph: f64,
+    /// The specification that set the engine size.
+    pub binding: Constraint,
+}
+
+impl SizedFigures {
+    /// The figures of a sizing result.
+    pub fn of(s: &crate::sizing::SizingResult) -> Self {
+        Self {
+            zero_to_thirty_s: s.zero_to_thirty_s,
+            zero_to_sixty_s: s.zero_to_sixty_s,
+            fifty_to_eighty_s: s.fifty_to_eighty_s,
+            grade_speed_mph: s.grade_speed_mph,
+            top_speed_mph: s.top_speed_mph,
+            binding: s.binding,
+        }
+    }
+}
+
 /// Sized values a dependent inherits from its reference (report "Inheritance": engine power and
-/// engine mass).
+/// engine mass), with the reference's achieved figures, which the dependent's result carries.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Inherited {
     /// Engine peak power (kW).
     pub engine_power_kw: f64,
     /// Engine mass (kg).
     pub engine_mass_kg: f64,
+    /// The reference's achieved figures (absent from jobs of older heads).
+    #[serde(default)]
+    pub sizing: Option<SizedFigures>,
 }
 
 impl Inherited {
-    /// Digest of the values (FNV-1a over their bits), so a result records exactly what it used.
+    /// What the dependents of a reference inherit from its result.
+    pub fn from_result(r: &JobResult) -> Self {
+        Self {
+            engine_power_kw: r.engine_power_kw,
+            engine_mass_kg: r.engine_mass_kg,
+            sizing: r.sizing,
+        }
+    }
+
+    /// Digest of the values (FNV-1a over their bits), so a result records exactly what it used:
+    /// the power and the mass, then, when present, the figures in declaration order and the
+    /// binding constraint's index (without figures the digest is the power's and the mass's alone,
+    /// as before the figures travelled).
     pub fn digest(&self) -> u64 {
+        let mut words = vec![
+            self.engine_power_kw.to_bits(),
+            self.engine_mass_kg.to_bits(),
+        ];
+        if let Some(f) = &self.sizing {
+            words.extend(
+                [
+                    f.zero_to_thirty_s,
+                    f.zero_to_sixty_s,
+                    f.fifty_to_eighty_s,
+                    f.grade_speed_mph,
+                    f.top_speed_mph,
+                ]
+                .map(f64::to_bits),
+            );
+            words.push(f.binding as u64);
+        }
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in self
-            .engine_power_kw
-            .to_bits()
-            .to_le_bytes()
-            .iter()
-            .chain(&self.engine_mass_kg.to_bits().to_le_bytes())
-        {
-            h ^= *b as u64;
+        for b in words.iter().flat_map(|w| w.to_le_bytes()) {
+            h ^= b as u64;
             h = h.wrapping_mul(0x0000_0100_0000_01b3);
         }
         h
@@ -125,6 +183,10 @@ pub struct JobResult {
     pub test_mass_kg: f64,
     /// The binding sizing constraint (references only).
     pub binding: Option<Constraint>,
+    /// The achieved sizing figures: a reference's own, a dependent's carried from its reference
+    /// (absent from results stored before they were recorded).
+    #[serde(default)]
+    pub sizing: Option<SizedFigures>,
     /// FTP fuel consumption (gal/100 mi), cold-corrected (Eq 1).
     pub ftp_gal_per_100mi: Option<f64>,
     /// HWFET fuel consumption (gal/100 mi).
@@ -156,11 +218,11 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
     }
     let mut spec = VehicleSpec::from_catalog_key(&job.key)?;
     let dir = std::path::Path::new(".");
-    let (inherited_from, digest, binding) = match &job.kind {
+    let (inherited_from, digest, binding, figures) = match &job.kind {
         JobKind::SizeReference => {
             let s = size(&spec, dir)?;
             spec.engine.power_kw = Some(s.engine_power_kw);
-            (None, 0, Some(s.binding))
+            (None, 0, Some(s.binding), Some(SizedFigures::of(&s)))
         }
         JobKind::Dependent {
             reference,
@@ -168,7 +230,12 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
         } => {
             spec.engine.power_kw = Some(inherited.engine_power_kw);
             spec.engine.mass_kg = Some(inherited.engine_mass_kg);
-            (Some(reference.clone()), inherited.digest(), None)
+            (
+                Some(reference.clone()),
+                inherited.digest(),
+                None,
+                inherited.sizing,
+            )
         }
     };
     let veh = build(&spec, dir)?;
@@ -185,6 +252,7 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
         curb_mass_kg: veh.masses.curb_kg,
         test_mass_kg: veh.masses.test_kg,
         binding,
+        sizing: figures,
         ftp_gal_per_100mi: None,
         hwfet_gal_per_100mi: None,
         combined_gal_per_100mi: None,
@@ -249,10 +317,7 @@ mod tests {
             step_s: 0.1,
         };
         let r = run_job(&reference).unwrap();
-        let inherited = super::Inherited {
-            engine_power_kw: r.engine_power_kw,
-            engine_mass_kg: r.engine_mass_kg,
-        };
+        let inherited = super::Inherited::from_result(&r);
         // A dependent with the same technologies as its reference gives the same figures bit for bit.
         let same = JobSpec {
             kind: JobKind::Dependent {

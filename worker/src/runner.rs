@@ -8,7 +8,8 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Duration;
 
-use simcore::job::{JobKind, JobResult, JobSpec};
+use simcore::job::{JobKind, JobResult, JobSpec, SizedFigures};
+use simcore::sizing::Constraint;
 
 /// Which execution of which job.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -128,10 +129,20 @@ impl JobRunner for FakeRunner {
 /// The fake result of a job: a function of the job alone.
 pub fn fake_result(job: &JobSpec) -> JobResult {
     let h = hash(&job.key);
-    let (from, digest, power, mass) = match &job.kind {
+    let (from, digest, power, mass, sizing) = match &job.kind {
         JobKind::SizeReference => {
             let p = 60.0 + (h % 2000) as f64 / 10.0;
-            (None, 0, p, 40.0 + 0.9 * p)
+            // Times as if inversely proportional to power, 6 s at 200 kW.
+            let t060 = 1200.0 / p;
+            let figures = SizedFigures {
+                zero_to_thirty_s: 0.4 * t060,
+                zero_to_sixty_s: t060,
+                fifty_to_eighty_s: 0.9 * t060,
+                grade_speed_mph: 90.0,
+                top_speed_mph: 120.0,
+                binding: Constraint::ZeroToSixty,
+            };
+            (None, 0, p, 40.0 + 0.9 * p, Some(figures))
         }
         JobKind::Dependent {
             reference,
@@ -141,6 +152,7 @@ pub fn fake_result(job: &JobSpec) -> JobResult {
             inherited.digest(),
             inherited.engine_power_kw,
             inherited.engine_mass_kg,
+            inherited.sizing,
         ),
     };
     let gal = 2.0 + ((h >> 16) % 3000) as f64 / 1000.0;
@@ -152,7 +164,8 @@ pub fn fake_result(job: &JobSpec) -> JobResult {
         engine_mass_kg: mass,
         curb_mass_kg: 1200.0 + mass,
         test_mass_kg: 1336.0 + mass,
-        binding: None,
+        binding: sizing.filter(|_| from.is_none()).map(|f| f.binding),
+        sizing,
         ftp_gal_per_100mi: Some(gal * 1.1),
         hwfet_gal_per_100mi: Some(gal * 0.8),
         combined_gal_per_100mi: Some(0.55 * gal * 1.1 + 0.45 * gal * 0.8),

@@ -424,15 +424,9 @@ impl Scheduler {
 }
 
 /// The values a reference's dependents inherit from its result (report "Inheritance": engine power
-/// and engine mass).
+/// and engine mass, with the reference's achieved sizing figures).
 fn inherit(r: &JobResult) -> (String, Inherited) {
-    (
-        r.key.clone(),
-        Inherited {
-            engine_power_kw: r.engine_power_kw,
-            engine_mass_kg: r.engine_mass_kg,
-        },
-    )
+    (r.key.clone(), Inherited::from_result(r))
 }
 
 #[cfg(test)]

@@ -185,6 +185,9 @@ pub struct ClassData {
     pub payload_kg: f64,
     /// Towing requirement (kg): 3000 kg pickup base, 4500 kg pickup premium, none otherwise.
     pub towing_kg: f64,
+    /// Top speed every light-duty vehicle must exceed (mph): "Maximum vehicle speed: >100 mph"
+    /// (Vehicle Technical Specifications).
+    pub min_top_speed_mph: f64,
 }
 
 /// Effective tyre radius statistics of MY 2020 vehicles (Table 42), the basis of Table 43.
@@ -285,6 +288,7 @@ impl ClassData {
                 }
                 _ => 0.0,
             },
+            min_top_speed_mph: scalar("ldv_sizing_min_max_vehicle_speed")?,
         })
     }
 

@@ -145,6 +145,37 @@ impl TorqueConverter {
         }
     }
 
+    /// The impeller speed (rad/s, ≥ `w_tur`) at which the turbine delivers `t_tur` (N·m) with the
+    /// turbine at `w_tur`: the root of `TR(SR)·(ω/CF(SR))² = t_tur`, `SR = ω_t/ω` (Eq 33-35). The
+    /// turbine torque rises with the impeller speed (ω/CF grows and TR grows as SR falls), so the
+    /// root is bracketed and found by bisection to 1e-3 rad/s. Used by traction control at full
+    /// pedal, not in the cycles' steps.
+    pub fn impeller_speed_for_turbine_torque(&self, w_tur: f64, t_tur: f64) -> f64 {
+        let w_t = num::max(w_tur, 0.0);
+        if !(t_tur > 0.0) {
+            return w_t;
+        }
+        let turbine = |w: f64| {
+            let [cf, tr] = self.curves.at(if w > 0.0 { w_t / w } else { 0.0 });
+            tr * (w / cf) * (w / cf)
+        };
+        let mut lo = w_t;
+        let mut hi = num::max(w_t, 1.0) * 2.0;
+        while turbine(hi) < t_tur && hi < 1e5 {
+            lo = hi;
+            hi *= 2.0;
+        }
+        while hi - lo > 1e-3 {
+            let mid = 0.5 * (lo + hi);
+            if turbine(mid) < t_tur {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     /// Impeller torque (N·m) with the impeller at rest (SR 0 in overrun, the stall capacity).
     #[inline(always)]
     fn impeller_torque_at_rest(&self, w_tur: f64) -> f64 {

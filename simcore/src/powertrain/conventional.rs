@@ -425,8 +425,17 @@ impl Prepared<'_> {
             && w_e > this.fuel_cut.min_speed_radps
             && (st.locked || !has_tc);
         let t_min = if fuel_cut { cv.ctt } else { 0.0 };
-        // Traction control: the engine torque is held to what the tyres can pass to the road.
-        let t_traction = self.f_traction * gc.r_inv_k_eta * inv_tr + t_acc;
+        // Traction control: the engine torque is held to what the tyres can pass to the road. At
+        // full pedal the rotating parts' share is counted (see `full_pedal_traction`); following a
+        // trace the demand is a wheel force, capped as it stands.
+        let (t_traction, t_clutch_max) = if full {
+            self.full_pedal_traction(st, gc, (v, w_kin), f_res, t_acc, dt)
+        } else {
+            (
+                self.f_traction * gc.r_inv_k_eta * inv_tr + t_acc,
+                f64::INFINITY,
+            )
+        };
         let t_top = num::max(num::min(t_avail, t_traction), t_min);
         // The request is nearly always strictly within its bounds; then it is the torque, as
         // `num::clamp` would give (at a bound, the rare branch gives clamp's own result). A branch
@@ -463,7 +472,7 @@ impl Prepared<'_> {
             t_acc,
         };
         let w_next = if st.locked {
-            coupling::rigid::<FULL>(
+            let w = coupling::rigid::<FULL>(
                 &this.gearbox,
                 &this.final_drive,
                 &c,
@@ -473,7 +482,19 @@ impl Prepared<'_> {
                 alpha,
                 gc.locked.inv,
                 &mut out,
-            )
+            );
+            if full
+                && torque_factor.is_some()
+                && w_e > w_kin
+                && m_w * (out.v_next - v) * inv_dt + f_res > self.f_traction
+            {
+                let (w_slip, t_e_slip) =
+                    self.upshift_at_traction::<FULL>(&c, gc, (w_e, t_e), t_clutch_max, &mut out);
+                t_e = t_e_slip;
+                w_slip
+            } else {
+                w
+            }
         } else if let Some(tc) = &this.converter {
             let j_e = this.engine.inertia_kgm2 + tc.impeller_inertia_kgm2;
             if idling {
@@ -520,7 +541,15 @@ impl Prepared<'_> {
                 w_n
             }
         } else {
-            this.launch_clutch::<FULL>(&c, st, demand, t_in_req, t_avail, gc.slip, &mut out)
+            this.launch_clutch::<FULL>(
+                &c,
+                st,
+                demand,
+                t_in_req,
+                (t_avail, t_clutch_max),
+                gc.slip,
+                &mut out,
+            )
         };
         let fuel_cut = fuel_cut && t_e <= cv.ctt + 1e-9;
 
@@ -571,6 +600,109 @@ impl Prepared<'_> {
     }
 }
 
+impl Prepared<'_> {
+    /// Traction control at full pedal: the largest engine torque, and the largest launch-clutch
+    /// torque, that keep the tyre force at the traction limit `F` (see
+    /// [`Wheel::traction_coefficient`](crate::components::wheel::Wheel)). The vehicle then
+    /// accelerates at `a = (F − road load) / m_w`, and the rotating parts between engine and tyre
+    /// take their share of the torque before the tyre sees it (Eq 17, 60: they are part of the
+    /// equivalent mass): with the driveline rigid the gearbox input passes
+    /// `(F + J_engine-side·kr²·a)·r/(k·η̂)`, the rigid solver's own balance; with the converter
+    /// unlocked the turbine passes `(F + J_turbine-side·kr²·a)·r/(k·η̂)`, reached at the impeller
+    /// speed ω* where the turbine torque of Eq 33-35 equals it, and the engine torque that brings
+    /// the engine there over the step is `J_e·(ω* − ω)/dt + T_impeller(ω*) + T_acc` (the converter
+    /// solver's implicit balance); with a slipping launch clutch the clutch torque is held to the
+    /// turbine-side figure and the engine to what its launch speed needs. Holding the engine torque
+    /// to the tyre's share alone would let the engine's inertia (which grows with its power) rob
+    /// the tyre of its grip, and 0-60 mph would grow slower with more power.
+    #[cold]
+    #[inline(never)]
+    fn full_pedal_traction(
+        &self,
+        st: &ConvState,
+        gc: &GearConst,
+        (v, w_kin): (f64, f64),
+        f_res: f64,
+        t_acc: f64,
+        dt: f64,
+    ) -> (f64, f64) {
+        let pt = self.pt;
+        let f = self.f_traction;
+        let a = num::max((f - f_res) / self.consts.m_w, 0.0);
+        let kr2 = gc.kr * gc.kr;
+        // The gearbox-input torque that gives axle force `f_axle` through the gearbox and final
+        // drive losses (the solvers' own `driveline`), by fixed-point steps from the η̂ estimate:
+        // the axle force rises with slope ≈ k·η/r, so each step shrinks the error by |1 − η/η̂|.
+        let w_fd = v * self.fd_per_r;
+        let input_for = |f_axle: f64| {
+            let axle = |t: f64| {
+                let t_fd = (t - pt.gearbox.loss_torque(st.gear, gc.k_g, w_kin, t)) * gc.k_g;
+                (t_fd - pt.final_drive.loss_torque(w_fd, t_fd)) * self.fd_per_r
+            };
+            let mut t = f_axle * gc.r_inv_k_eta;
+            for _ in 0..4 {
+                t += (f_axle - axle(t)) * gc.r_inv_k_eta;
+            }
+            t
+        };
+        let t_slip = input_for(f + self.consts.j_slip * kr2 * a);
+        if st.locked {
+            let t_in = input_for(f + self.consts.j_es * kr2 * a);
+            return (t_in + t_acc, t_slip);
+        }
+        match &pt.converter {
+            Some(tc) => {
+                let j_e = pt.engine.inertia_kgm2 + tc.impeller_inertia_kgm2;
+                let w_star = tc.impeller_speed_for_turbine_torque(w_kin, t_slip);
+                let t_imp = tc.coupling_torques(w_star, w_kin).0;
+                (j_e * (w_star - st.w_e) / dt + t_imp + t_acc, t_slip)
+            }
+            None => (f64::INFINITY, t_slip),
+        }
+    }
+
+    /// An upshift at full pedal whose rigid step would pass the tyre more than its traction limit
+    /// (the engine's inertia released in one step, a surge that grows with the engine's size): the
+    /// shifting clutches slip instead, passing at most `t_clutch_max` (the traction-limited torque
+    /// at the gearbox input, see [`Self::full_pedal_traction`]), while the engine speed falls
+    /// towards the new gear's speed with the report's shift lag (Eq 10, time constant
+    /// `speed_filter_tau_s`), the engine torque cut as far as that needs (never below zero).
+    /// Returns the engine speed at the end of the step and the engine torque.
+    #[cold]
+    #[inline(never)]
+    fn upshift_at_traction<const FULL: bool>(
+        &self,
+        c: &Ctx,
+        gc: &GearConst,
+        (w_e, t_e): (f64, f64),
+        t_clutch_max: f64,
+        out: &mut StepOut,
+    ) -> (f64, f64) {
+        let pt = self.pt;
+        // Inertia upstream of the shifting clutches: everything at engine speed but the gearbox
+        // input side, which turns with the new gear.
+        let j_up = pt.j_engine_side_kgm2 - self.consts.j_slip;
+        let tau = pt.gearbox.shift.speed_filter_tau_s;
+        let w_target = w_e + c.dt / (tau + c.dt) * (c.kr * c.v - w_e);
+        let t_lag = j_up * (w_target - w_e) * c.inv_dt;
+        let t_clutch = num::max(num::min(t_e - c.t_acc - t_lag, t_clutch_max), 0.0);
+        let t_e = num::clamp(t_clutch + c.t_acc + t_lag, 0.0, num::max(t_e, 0.0));
+        let w_next = w_e + (t_e - c.t_acc - t_clutch) * c.dt / j_up;
+        coupling::clutch_slip::<FULL>(
+            &pt.gearbox,
+            &pt.final_drive,
+            c,
+            w_e,
+            w_next,
+            t_e,
+            t_clutch,
+            gc.slip,
+            out,
+        );
+        (w_next, t_e)
+    }
+}
+
 /// The engine torque and the gearbox-input torque (less the accessories) when the request is out of
 /// its bounds or the pedal is held down (`full`): kept out of line, so that the test before it
 /// stays a branch.
@@ -586,7 +718,8 @@ fn bounded_request(full: bool, t_req: f64, t_min: f64, t_top: f64, t_acc: f64) -
 }
 
 impl Conventional {
-    /// Launch-clutch step (DCT, manual) while the clutch slips or is open.
+    /// Launch-clutch step (DCT, manual) while the clutch slips or is open; at full pedal the clutch
+    /// passes at most `t_clutch_max` (traction control).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn launch_clutch<const FULL: bool>(
@@ -595,7 +728,7 @@ impl Conventional {
         st: &mut ConvState,
         demand: Demand,
         t_in_req: f64,
-        t_avail: f64,
+        (t_avail, t_clutch_max): (f64, f64),
         m_slip: Mass,
         out: &mut StepOut,
     ) -> f64 {
@@ -621,7 +754,7 @@ impl Conventional {
         let t_inertia = j_e * (w_next - w_e) / c.dt;
         let (t_e, t_clutch) = if wants {
             let t_c = if full {
-                t_avail - t_acc - t_inertia
+                num::min(t_avail - t_acc - t_inertia, t_clutch_max)
             } else {
                 t_in_req
             };

@@ -1,15 +1,23 @@
 //! Sizing (report "Vehicle Powertrain Sizing Algorithms", Figure 229): find the smallest engine that
 //! meets the vehicle technical specifications — 0-60 mph and 50-80 mph within 0.1 s of the Table 73
-//! targets, and 6 % grade at 65 mph at GVWR — iterating engine power and the mass it implies (engine
-//! mass regression, GVWR = 1.224 × curb + 279.59).
+//! targets, 6 % grade at 65 mph at GVWR (with the 900 kg payload for pickups) and a top speed above
+//! 100 mph (section "Vehicle Technical Specifications") — iterating engine power and the mass it
+//! implies (engine mass regression, GVWR = 1.224 × curb + 279.59).
 //!
 //! Both accelerations are read from one full-pedal run from standstill
-//! ([`acceleration_times`]). First the power needed for gradeability is found (a bisection on the steady full-load force
-//! balance at GVWR), then the acceleration loop runs: each iteration rebuilds the vehicle at the
-//! current power, simulates both accelerations, and moves the power by a secant step on
-//! `log(time / target)` against `log(power)` (the first step assumes time ∝ 1 / power). It stops when
-//! the binding acceleration is within 0.1 s of its target with the other one met, or when the grade
-//! power governs; at most 10 iterations.
+//! ([`acceleration_times`]). First the powers needed for gradeability and for top speed are found
+//! (bisections on the steady full-load force balance; the larger is the floor), then the
+//! acceleration loop runs: each iteration rebuilds the vehicle at the current power, simulates both
+//! accelerations, and moves the power by a secant step on `log(time / target)` against `log(power)`
+//! (the first step assumes time ∝ 1 / power). The powers tried keep a bracket — the largest power
+//! found too slow and the smallest found fast enough — and a step that leaves it (as one can where
+//! the time no longer falls with power, traction-limited) is replaced by the bracket's geometric
+//! mean. It stops when the binding acceleration is within 0.1 s of its target with the other one
+//! met, or when the floor governs; at most 10 iterations.
+//!
+//! Towing (3000 kg pickup base, 4500 kg pickup premium) is listed by the report among the
+//! requirements without the test it is checked by (grade, speed or start), so it does not size the
+//! engine here; [`ClassData::towing_kg`](crate::catalog::classes::ClassData) carries it.
 
 use std::path::Path;
 
@@ -25,9 +33,11 @@ pub const MAX_ITERATIONS: usize = 10;
 /// Time tolerance on the binding acceleration target (s).
 pub const TIME_TOLERANCE_S: f64 = 0.1;
 /// Largest engine the loop will try (kW).
-const MAX_POWER_KW: f64 = 800.0;
+pub const MAX_POWER_KW: f64 = 800.0;
 /// Smallest engine the loop will try (kW).
 const MIN_POWER_KW: f64 = 20.0;
+/// Resolution of the gradeability and top-speed bisections (kW).
+const FLOOR_RESOLUTION_KW: f64 = 0.25;
 
 /// Which specification sets the engine size.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
@@ -39,6 +49,20 @@ pub enum Constraint {
     FiftyToEighty,
     /// 6 % grade at 65 mph at GVWR.
     Gradeability,
+    /// Top speed above 100 mph.
+    TopSpeed,
+}
+
+impl Constraint {
+    /// The name used in exports and messages (`zero_to_sixty`, ...).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::ZeroToSixty => "zero_to_sixty",
+            Self::FiftyToEighty => "fifty_to_eighty",
+            Self::Gradeability => "gradeability",
+            Self::TopSpeed => "top_speed",
+        }
+    }
 }
 
 /// One pass of the loop.
@@ -67,18 +91,26 @@ pub struct SizingResult {
     pub test_mass_kg: f64,
     /// GVWR (kg).
     pub gvwr_kg: f64,
+    /// 0-30 mph from initial vehicle movement (s).
+    pub zero_to_thirty_s: f64,
     /// 0-60 mph (s).
     pub zero_to_sixty_s: f64,
     /// 50-80 mph (s).
     pub fifty_to_eighty_s: f64,
-    /// Sustained speed on 6 % at GVWR (mph).
+    /// Sustained speed on 6 % at the grade mass (mph).
     pub grade_speed_mph: f64,
+    /// Mass the grade is climbed with (kg): GVWR, or curb + payload when larger.
+    pub grade_mass_kg: f64,
+    /// Top speed on the level at test mass (mph).
+    pub top_speed_mph: f64,
     /// Targets used.
     pub targets: Targets,
     /// The binding specification.
     pub binding: Constraint,
     /// Power the grade alone needs (kW).
     pub grade_power_kw: f64,
+    /// Power the top speed alone needs (kW).
+    pub top_speed_power_kw: f64,
     /// The iteration log.
     pub iterations: Vec<Iteration>,
 }
@@ -90,8 +122,88 @@ fn at_power(spec: &VehicleSpec, base: &Path, p_kw: f64) -> Result<Vehicle> {
     build(&s, base)
 }
 
+/// The mass the grade is climbed with: GVWR, or curb + payload when that is more (pickups).
+fn grade_mass_kg(veh: &Vehicle, t: &Targets) -> f64 {
+    veh.masses.gvwr_kg.max(veh.masses.curb_kg + t.payload_kg)
+}
+
 fn grade_ok(veh: &Vehicle, t: &Targets) -> bool {
-    max_steady_speed(veh, t.grade, veh.masses.gvwr_kg) >= t.grade_speed_mps
+    max_steady_speed(veh, t.grade, grade_mass_kg(veh, t)) >= t.grade_speed_mps
+}
+
+fn top_speed_mps(veh: &Vehicle) -> f64 {
+    max_steady_speed(veh, 0.0, veh.body.chassis.mass_kg)
+}
+
+fn top_ok(veh: &Vehicle, t: &Targets) -> bool {
+    t.min_top_speed_mps.is_none_or(|v| top_speed_mps(veh) > v)
+}
+
+/// Smallest power in `[lo, hi]` (kW) whose vehicle passes `ok`, by bisection, given that `hi` passes.
+fn smallest_power(
+    spec: &VehicleSpec,
+    base: &Path,
+    (mut lo, mut hi): (f64, f64),
+    ok: impl Fn(&Vehicle) -> bool,
+) -> Result<f64> {
+    while hi - lo > FLOOR_RESOLUTION_KW {
+        let mid = 0.5 * (lo + hi);
+        if ok(&at_power(spec, base, mid)?) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(hi)
+}
+
+/// The powers the grade and the top speed need (kW), each found alone.
+fn floor_powers(spec: &VehicleSpec, base: &Path, targets: &Targets) -> Result<(f64, f64)> {
+    let biggest = at_power(spec, base, MAX_POWER_KW)?;
+    if !grade_ok(&biggest, targets) {
+        return Err(Error::Sizing {
+            reason: format!(
+                "even a {MAX_POWER_KW:.0} kW engine cannot hold {:.0} mph on a {:.0} % grade at {:.0} kg",
+                mps_to_mph(targets.grade_speed_mps),
+                targets.grade * 100.0,
+                grade_mass_kg(&biggest, targets)
+            ),
+        });
+    }
+    if !top_ok(&biggest, targets) {
+        return Err(Error::Sizing {
+            reason: format!(
+                "even a {MAX_POWER_KW:.0} kW engine reaches only {:.1} mph on the level (more than {:.0} mph needed)",
+                mps_to_mph(top_speed_mps(&biggest)),
+                mps_to_mph(targets.min_top_speed_mps.unwrap_or(0.0))
+            ),
+        });
+    }
+    let p_grade = smallest_power(spec, base, (MIN_POWER_KW, MAX_POWER_KW), |v| {
+        grade_ok(v, targets)
+    })?;
+    // The top speed rarely needs more than the grade: bisect only when the grade's engine fails it.
+    let p_top = if top_ok(&at_power(spec, base, p_grade)?, targets) {
+        smallest_power(spec, base, (MIN_POWER_KW, p_grade), |v| top_ok(v, targets))?
+    } else {
+        smallest_power(spec, base, (p_grade, MAX_POWER_KW), |v| top_ok(v, targets))?
+    };
+    Ok((p_grade, p_top))
+}
+
+/// The next power of the acceleration loop: the secant step `next`, kept strictly inside the
+/// bracket (`lo` too slow, `hi` fast enough; `floor` and `MAX_POWER_KW` where a side is unknown).
+fn within_bracket(next: f64, lo: Option<f64>, hi: Option<f64>, floor: f64) -> f64 {
+    let (lo_b, hi_b) = (lo.unwrap_or(floor), hi.unwrap_or(MAX_POWER_KW));
+    if next > lo_b && next < hi_b {
+        next
+    } else if next <= lo_b && lo.is_none() {
+        floor
+    } else if next >= hi_b && hi.is_none() {
+        MAX_POWER_KW
+    } else {
+        (lo_b * hi_b).sqrt()
+    }
 }
 
 /// Sizes the engine of a vehicle description to its targets.
@@ -102,32 +214,19 @@ pub fn size(spec: &VehicleSpec, base: &Path) -> Result<SizingResult> {
             .into(),
     })?;
     let p0 = first.powertrain_peak_power_kw();
-
-    // Gradeability: smallest power that holds the grade speed at GVWR.
-    let (mut lo, mut hi) = (MIN_POWER_KW, MAX_POWER_KW);
-    if !grade_ok(&at_power(spec, base, hi)?, &targets) {
-        return Err(Error::Sizing {
-            reason: format!(
-                "even a {MAX_POWER_KW:.0} kW engine cannot hold {:.0} mph on a {:.0} % grade at GVWR",
-                mps_to_mph(targets.grade_speed_mps),
-                targets.grade * 100.0
-            ),
-        });
-    }
-    while hi - lo > 0.25 {
-        let mid = 0.5 * (lo + hi);
-        if grade_ok(&at_power(spec, base, mid)?, &targets) {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    let p_grade = hi;
+    let (p_grade, p_top) = floor_powers(spec, base, &targets)?;
+    let floor = p_grade.max(p_top);
+    let floor_binding = if p_top > p_grade {
+        Constraint::TopSpeed
+    } else {
+        Constraint::Gradeability
+    };
 
     // Acceleration loop.
     let mut log: Vec<Iteration> = Vec::new();
-    let mut p = p0.max(p_grade);
+    let mut p = p0.clamp(floor, MAX_POWER_KW);
     let mut prev: Option<(f64, f64)> = None; // (ln p, ln ratio)
+    let (mut lo, mut hi): (Option<f64>, Option<f64>) = (None, None);
     for _ in 0..MAX_ITERATIONS {
         let veh = at_power(spec, base, p)?;
         let times = acceleration_times(&veh)?;
@@ -146,31 +245,53 @@ pub fn size(spec: &VehicleSpec, base: &Path) -> Result<SizingResult> {
         } else {
             Constraint::FiftyToEighty
         };
-        let grade_governs = p <= p_grade + 1e-9 && worst <= 0.0;
-        if worst.abs() <= TIME_TOLERANCE_S || grade_governs {
-            let binding = if grade_governs && worst < -TIME_TOLERANCE_S {
-                Constraint::Gradeability
+        let floor_governs = p <= floor + 1e-9 && worst <= 0.0;
+        if worst.abs() <= TIME_TOLERANCE_S || floor_governs {
+            let binding = if floor_governs && worst < -TIME_TOLERANCE_S {
+                floor_binding
             } else {
                 accel_binding
             };
+            let grade_mass = grade_mass_kg(&veh, &targets);
             return Ok(SizingResult {
                 engine_power_kw: p,
                 engine_mass_kg: veh.masses.engine_kg,
                 curb_mass_kg: veh.masses.curb_kg,
                 test_mass_kg: veh.body.chassis.mass_kg,
                 gvwr_kg: veh.masses.gvwr_kg,
+                zero_to_thirty_s: times.zero_to_thirty_s,
                 zero_to_sixty_s: t060,
                 fifty_to_eighty_s: t5080,
-                grade_speed_mph: mps_to_mph(max_steady_speed(
-                    &veh,
-                    targets.grade,
-                    veh.masses.gvwr_kg,
-                )),
+                grade_speed_mph: mps_to_mph(max_steady_speed(&veh, targets.grade, grade_mass)),
+                grade_mass_kg: grade_mass,
+                top_speed_mph: mps_to_mph(top_speed_mps(&veh)),
                 targets,
                 binding,
                 grade_power_kw: p_grade,
+                top_speed_power_kw: p_top,
                 iterations: log,
             });
+        }
+        if worst > 0.0 {
+            if p >= MAX_POWER_KW {
+                let below = log
+                    .iter()
+                    .filter(|l| l.engine_power_kw < MAX_POWER_KW)
+                    .max_by(|a, b| a.engine_power_kw.total_cmp(&b.engine_power_kw))
+                    .map(|l| {
+                        format!(
+                            " (at {:.0} kW: {:.2} s and {:.2} s)",
+                            l.engine_power_kw, l.zero_to_sixty_s, l.fifty_to_eighty_s
+                        )
+                    })
+                    .unwrap_or_default();
+                return Err(Error::Sizing {
+                    reason: format!("the targets cannot be met: at {MAX_POWER_KW:.0} kW 0-60 mph takes {t060:.2} s and 50-80 mph {t5080:.2} s{below}"),
+                });
+            }
+            lo = Some(lo.map_or(p, |l: f64| l.max(p)));
+        } else {
+            hi = Some(hi.map_or(p, |h: f64| h.min(p)));
         }
         let ratio = (t060 / targets.zero_to_sixty_s).max(t5080 / targets.fifty_to_eighty_s);
         let (lp, lr) = (p.ln(), ratio.ln());
@@ -181,13 +302,7 @@ pub fn size(spec: &VehicleSpec, base: &Path) -> Result<SizingResult> {
             _ => -1.0,
         };
         prev = Some((lp, lr));
-        let next = (lp - lr / slope).exp().clamp(p_grade, MAX_POWER_KW);
-        if next >= MAX_POWER_KW && p >= MAX_POWER_KW {
-            return Err(Error::Sizing {
-                reason: format!("the targets cannot be met: at {MAX_POWER_KW:.0} kW 0-60 mph takes {t060:.2} s and 50-80 mph {t5080:.2} s"),
-            });
-        }
-        p = next;
+        p = within_bracket((lp - lr / slope).exp(), lo, hi, floor);
     }
     let last = log.last().copied();
     Err(Error::Sizing {

@@ -296,6 +296,8 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
         fifty_to_eighty_s: b,
         grade_speed_mps: mph_to_mps(65.0),
         grade: 0.06,
+        min_top_speed_mps: class.map(|c| mph_to_mps(c.min_top_speed_mph)),
+        payload_kg: class.map_or(0.0, |c| c.payload_kg),
     });
 
     let name = spec.name.clone().unwrap_or_else(|| match &class {

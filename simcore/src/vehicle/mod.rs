@@ -42,6 +42,12 @@ pub struct Targets {
     pub grade_speed_mps: f64,
     /// Grade (fraction).
     pub grade: f64,
+    /// Top speed on the level at test mass the vehicle must exceed (m/s): 100 mph for the catalog
+    /// classes (Vehicle Technical Specifications), none for targets given without a class.
+    pub min_top_speed_mps: Option<f64>,
+    /// Payload the grade is climbed with (kg): 900 kg for pickups (Vehicle Technical
+    /// Specifications); the grade mass is the larger of GVWR and curb + payload.
+    pub payload_kg: f64,
 }
 
 /// A vehicle ready to simulate.
