@@ -601,20 +601,22 @@ impl Prepared<'_> {
 }
 
 impl Prepared<'_> {
-    /// Traction control at full pedal: the largest engine torque, and the largest launch-clutch
-    /// torque, that keep the tyre force at the traction limit `F` (see
+    /// Traction control at full pedal: the largest engine torque, and the largest clutch torque,
+    /// that keep the tyre force at the traction limit `F` (see
     /// [`Wheel::traction_coefficient`](crate::components::wheel::Wheel)). The vehicle then
     /// accelerates at `a = (F − road load) / m_w`, and the rotating parts between engine and tyre
     /// take their share of the torque before the tyre sees it (Eq 17, 60: they are part of the
-    /// equivalent mass): with the driveline rigid the gearbox input passes
-    /// `(F + J_engine-side·kr²·a)·r/(k·η̂)`, the rigid solver's own balance; with the converter
-    /// unlocked the turbine passes `(F + J_turbine-side·kr²·a)·r/(k·η̂)`, reached at the impeller
-    /// speed ω* where the turbine torque of Eq 33-35 equals it, and the engine torque that brings
-    /// the engine there over the step is `J_e·(ω* − ω)/dt + T_impeller(ω*) + T_acc` (the converter
-    /// solver's implicit balance); with a slipping launch clutch the clutch torque is held to the
-    /// turbine-side figure and the engine to what its launch speed needs. Holding the engine torque
+    /// equivalent mass). With the driveline rigid the axle must pass `F + kr·T_j`, where
+    /// `T_j = J_engine-side·(kr·(v + a·dt) − ω)/dt` is the rigid solver's inertia torque
+    /// (`J·kr·a` in a fixed gear); with the converter unlocked the turbine must pass
+    /// `F + J_turbine-side·kr²·a` at the axle, reached at the impeller speed ω* where the turbine
+    /// torque of Eq 33-35 equals it, and the engine torque that brings the engine there over the
+    /// step is `J_e·(ω* − ω)/dt + T_impeller(ω*) + T_acc` (the converter solver's implicit
+    /// balance); a slipping clutch (launch clutch, or the shifting clutches in
+    /// [`Self::upshift_at_traction`]) passes the turbine-side figure. Axle forces are turned into
+    /// gearbox-input torques through the gearbox and final-drive losses. Holding the engine torque
     /// to the tyre's share alone would let the engine's inertia (which grows with its power) rob
-    /// the tyre of its grip, and 0-60 mph would grow slower with more power.
+    /// the tyre of its grip, and 0-60 mph would grow with more power.
     #[cold]
     #[inline(never)]
     fn full_pedal_traction(
@@ -647,7 +649,11 @@ impl Prepared<'_> {
         };
         let t_slip = input_for(f + self.consts.j_slip * kr2 * a);
         if st.locked {
-            let t_in = input_for(f + self.consts.j_es * kr2 * a);
+            // The engine-side inertia torque of the rigid step: the engine goes to kr·v at the
+            // end of the step (kr·a·J in a fixed gear; in a CVT whose ratio falls as the vehicle
+            // gathers speed, what the engine speed actually does).
+            let t_j = self.consts.j_es * (gc.kr * (v + a * dt) - st.w_e) / dt;
+            let t_in = input_for(f + gc.kr * t_j);
             return (t_in + t_acc, t_slip);
         }
         match &pt.converter {
@@ -812,7 +818,16 @@ impl Conventional {
             }
         };
         let desired = (w_target / w_per_ratio).clamp(lo, hi);
-        let tau = 0.5;
+        // At full pedal the model-based ratio control (report Figure 34) holds the engine at its
+        // peak-power speed as the vehicle gathers speed, as a CVT does at wide-open throttle:
+        // the ratio follows the demand within the step. A first-order lag there trails the falling
+        // demand by τ·di/dt, which near the traction limit carries the engine past its maximum
+        // speed, where it gives no torque. Following a trace the lag smooths the ratio.
+        let tau = if matches!(demand, Demand::FullThrottle) {
+            0.0
+        } else {
+            0.5
+        };
         st.cvt_ratio += dt / (tau + dt) * (desired - st.cvt_ratio);
         st.cvt_ratio = st.cvt_ratio.clamp(lo, hi);
         st.cvt_ratio

@@ -13,7 +13,11 @@
 //! found too slow and the smallest found fast enough — and a step that leaves it (as one can where
 //! the time no longer falls with power, traction-limited) is replaced by the bracket's geometric
 //! mean. It stops when the binding acceleration is within 0.1 s of its target with the other one
-//! met, or when the floor governs; at most 10 iterations.
+//! met, or when the floor governs; at most 10 iterations. When even the largest engine misses the
+//! targets (the tyres' grip bounds the acceleration, see
+//! [`Wheel::traction_coefficient`](crate::components::wheel::Wheel)), the loop aims, with
+//! another 10 iterations, 0.1 s above the largest engine's times, and says so
+//! ([`Constraint::Traction`]).
 //!
 //! Towing (3000 kg pickup base, 4500 kg pickup premium) is listed by the report among the
 //! requirements without the test it is checked by (grade, speed or start), so it does not size the
@@ -51,6 +55,12 @@ pub enum Constraint {
     Gradeability,
     /// Top speed above 100 mph.
     TopSpeed,
+    /// No engine meets the acceleration targets: the tyres' grip (with the shifts' torque
+    /// interruptions) bounds the times, and the engine is the smallest whose times are at most
+    /// 0.2 s longer than the largest one's (800 kW; the loop aims 0.1 s above them, within its
+    /// 0.1 s tolerance). The report allows vehicles to miss a target "owing to other
+    /// constraints" (Vehicle Technical Specifications).
+    Traction,
 }
 
 impl Constraint {
@@ -61,6 +71,7 @@ impl Constraint {
             Self::FiftyToEighty => "fifty_to_eighty",
             Self::Gradeability => "gradeability",
             Self::TopSpeed => "top_speed",
+            Self::Traction => "traction",
         }
     }
 }
@@ -222,12 +233,17 @@ pub fn size(spec: &VehicleSpec, base: &Path) -> Result<SizingResult> {
         Constraint::Gradeability
     };
 
-    // Acceleration loop.
+    // Acceleration loop, towards `goal`: the targets, or, once even the largest engine misses
+    // them, the times that engine reaches plus the tolerance (traction-limited).
+    let mut goal = (targets.zero_to_sixty_s, targets.fifty_to_eighty_s);
+    let mut traction_limited = false;
     let mut log: Vec<Iteration> = Vec::new();
     let mut p = p0.clamp(floor, MAX_POWER_KW);
     let mut prev: Option<(f64, f64)> = None; // (ln p, ln ratio)
     let (mut lo, mut hi): (Option<f64>, Option<f64>) = (None, None);
-    for _ in 0..MAX_ITERATIONS {
+    let mut budget = MAX_ITERATIONS;
+    while budget > 0 {
+        budget -= 1;
         let veh = at_power(spec, base, p)?;
         let times = acceleration_times(&veh)?;
         let (t060, t5080) = (times.zero_to_sixty_s, times.fifty_to_eighty_s);
@@ -237,10 +253,12 @@ pub fn size(spec: &VehicleSpec, base: &Path) -> Result<SizingResult> {
             zero_to_sixty_s: t060,
             fifty_to_eighty_s: t5080,
         });
-        let e1 = t060 - targets.zero_to_sixty_s;
-        let e2 = t5080 - targets.fifty_to_eighty_s;
+        let e1 = t060 - goal.0;
+        let e2 = t5080 - goal.1;
         let worst = e1.max(e2);
-        let accel_binding = if e1 >= e2 {
+        let accel_binding = if traction_limited {
+            Constraint::Traction
+        } else if e1 >= e2 {
             Constraint::ZeroToSixty
         } else {
             Constraint::FiftyToEighty
@@ -272,28 +290,27 @@ pub fn size(spec: &VehicleSpec, base: &Path) -> Result<SizingResult> {
                 iterations: log,
             });
         }
+        if worst > 0.0 && p >= MAX_POWER_KW {
+            // No engine meets the targets: the tyres' grip (with the shifts' torque interruptions)
+            // bounds the acceleration. Size to the smallest engine within the tolerance of what
+            // the largest reaches, with a fresh iteration budget; the largest brackets it.
+            traction_limited = true;
+            goal = (
+                goal.0.max(t060 + TIME_TOLERANCE_S),
+                goal.1.max(t5080 + TIME_TOLERANCE_S),
+            );
+            budget = MAX_ITERATIONS;
+            prev = None;
+            hi = Some(MAX_POWER_KW);
+            p = within_bracket(0.5 * MAX_POWER_KW, lo, hi, floor);
+            continue;
+        }
         if worst > 0.0 {
-            if p >= MAX_POWER_KW {
-                let below = log
-                    .iter()
-                    .filter(|l| l.engine_power_kw < MAX_POWER_KW)
-                    .max_by(|a, b| a.engine_power_kw.total_cmp(&b.engine_power_kw))
-                    .map(|l| {
-                        format!(
-                            " (at {:.0} kW: {:.2} s and {:.2} s)",
-                            l.engine_power_kw, l.zero_to_sixty_s, l.fifty_to_eighty_s
-                        )
-                    })
-                    .unwrap_or_default();
-                return Err(Error::Sizing {
-                    reason: format!("the targets cannot be met: at {MAX_POWER_KW:.0} kW 0-60 mph takes {t060:.2} s and 50-80 mph {t5080:.2} s{below}"),
-                });
-            }
             lo = Some(lo.map_or(p, |l: f64| l.max(p)));
         } else {
             hi = Some(hi.map_or(p, |h: f64| h.min(p)));
         }
-        let ratio = (t060 / targets.zero_to_sixty_s).max(t5080 / targets.fifty_to_eighty_s);
+        let ratio = (t060 / goal.0).max(t5080 / goal.1);
         let (lp, lr) = (p.ln(), ratio.ln());
         let slope = match prev {
             Some((lp0, lr0)) if (lp - lp0).abs() > 1e-6 && (lr - lr0).abs() > 1e-9 => {

@@ -1,0 +1,186 @@
+//! The sizing contract over the light-duty catalog (report "Vehicle Powertrain Sizing Algorithms",
+//! "Vehicle Technical Specifications"): one reference of every class × performance category ×
+//! transmission family sizes, and what it achieves is what Table 73 asks within 0.1 s, or the
+//! constraint that bound it says why it is faster. Engines are being recalibrated in parallel, so
+//! the sized powers are not pinned; the contract is.
+
+use std::path::Path;
+
+use simcore::procedures::performance::acceleration_times;
+use simcore::sizing::{size, Constraint, SizingResult, TIME_TOLERANCE_S};
+use simcore::units::mph_to_mps;
+use simcore::units::{G, M_PER_FT};
+use simcore::vehicle::{build, VehicleSpec};
+
+/// One engine per transmission family (automatic, dual clutch, CVT, manual), with naturally
+/// aspirated, turbocharged and diesel engines among them.
+const FAMILIES: [(&str, &str); 5] = [
+    ("6AU", "eng01"),
+    ("10AUp", "eng12"),
+    ("8DCT", "eng13"),
+    ("CVTp", "eng18"),
+    ("6DM", "eng45"),
+];
+const CLASSES: [&str; 5] = ["compact", "midsize", "small_suv", "midsize_suv", "pickup"];
+const PERFORMANCE: [&str; 2] = ["base", "premium"];
+
+fn keys() -> Vec<String> {
+    let mut out = Vec::new();
+    for c in CLASSES {
+        for p in PERFORMANCE {
+            for (t, e) in FAMILIES {
+                out.push(format!("{c}/{p}/conv/{e}/{t}/MR0/AERO0/ROLL0"));
+            }
+        }
+    }
+    out
+}
+
+/// Sizes every key on the machine's cores (each sizing is serial, as the jobs are).
+fn size_all(keys: &[String]) -> Vec<(String, Result<SizingResult, String>)> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let chunk = keys.len().div_ceil(threads);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = keys
+            .chunks(chunk)
+            .map(|part| {
+                s.spawn(move || {
+                    part.iter()
+                        .map(|k| {
+                            let r = VehicleSpec::from_catalog_key(k)
+                                .and_then(|spec| size(&spec, Path::new(".")))
+                                .map_err(|e| e.to_string());
+                            (k.clone(), r)
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("a sizing thread"))
+            .collect()
+    })
+}
+
+#[test]
+fn every_class_performance_and_transmission_family_sizes_to_table_73() {
+    let keys = keys();
+    assert_eq!(keys.len(), 50);
+    let mut failures = Vec::new();
+    for (key, r) in size_all(&keys) {
+        let r = match r {
+            Ok(r) => r,
+            Err(e) => {
+                failures.push(format!("{key}: {e}"));
+                continue;
+            }
+        };
+        let t = &r.targets;
+        let (e060, e5080) = (
+            r.zero_to_sixty_s - t.zero_to_sixty_s,
+            r.fifty_to_eighty_s - t.fifty_to_eighty_s,
+        );
+        // Both accelerations met within the tolerance; the binding one within ±0.1 s of its
+        // target unless the grade or the top speed needed more power.
+        let tol = TIME_TOLERANCE_S + 1e-12;
+        let ok = (r.binding == Constraint::Traction || (e060 <= tol && e5080 <= tol))
+            && match r.binding {
+                Constraint::ZeroToSixty => e060.abs() <= tol,
+                Constraint::FiftyToEighty => e5080.abs() <= tol,
+                Constraint::Gradeability => (r.engine_power_kw - r.grade_power_kw).abs() < 1e-9,
+                Constraint::TopSpeed => (r.engine_power_kw - r.top_speed_power_kw).abs() < 1e-9,
+                // Missed only because no engine meets it: the largest one's time is beyond the
+                // target too (checked on its own below).
+                Constraint::Traction => traction_explains(&key, &r),
+            };
+        if !ok {
+            failures.push(format!(
+                "{key}: {:?} with 0-60 {:.3} s (target {}), 50-80 {:.3} s (target {})",
+                r.binding,
+                r.zero_to_sixty_s,
+                t.zero_to_sixty_s,
+                r.fifty_to_eighty_s,
+                t.fifty_to_eighty_s
+            ));
+        }
+        // The other specifications of the section hold: 6 % at 65 mph at the grade mass, top
+        // speed above 100 mph; 0-30 comes before 0-60.
+        if !(r.grade_speed_mph >= 65.0
+            && r.top_speed_mph > 100.0
+            && r.zero_to_thirty_s < r.zero_to_sixty_s)
+        {
+            failures.push(format!(
+                "{key}: grade {:.1} mph, top speed {:.1} mph, 0-30 {:.2} s",
+                r.grade_speed_mph, r.top_speed_mph, r.zero_to_thirty_s
+            ));
+        }
+        // Pickups climb with their payload when GVWR leaves less than 900 kg.
+        if key.starts_with("pickup/") {
+            assert!(r.grade_mass_kg >= r.curb_mass_kg + 900.0 - 1e-9, "{key}");
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of 50:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+/// A traction-limited result: the largest engine misses a target, and the sized one is within
+/// 0.2 s of the largest one's times.
+fn traction_explains(key: &str, r: &SizingResult) -> bool {
+    let Some(best) = r
+        .iterations
+        .iter()
+        .find(|i| i.engine_power_kw == simcore::sizing::MAX_POWER_KW)
+    else {
+        return false;
+    };
+    let t = &r.targets;
+    let misses = best.zero_to_sixty_s > t.zero_to_sixty_s + TIME_TOLERANCE_S
+        || best.fifty_to_eighty_s > t.fifty_to_eighty_s + TIME_TOLERANCE_S;
+    let close = r.zero_to_sixty_s <= best.zero_to_sixty_s + 2.0 * TIME_TOLERANCE_S + 1e-9
+        && r.fifty_to_eighty_s <= best.fifty_to_eighty_s + 2.0 * TIME_TOLERANCE_S + 1e-9;
+    eprintln!(
+        "{key}: traction-limited, 0-60 {:.2} s at {:.0} kW ({:.2} s at 800 kW)",
+        r.zero_to_sixty_s, r.engine_power_kw, best.zero_to_sixty_s
+    );
+    misses && close
+}
+
+/// The defect of issue 9: 0-60 mph rose with power (9.8 s at 800 kW for a midsize premium car,
+/// 7.06 s at 181 kW). With traction control counting the rotating parts, more power never makes
+/// a car slower (a few hundredths from the engine-mass regression and the step), and no car beats
+/// the grip: at 0.9 × 0.55 g it passes 1 ft, where the clock starts, at √(2·a·0.3048) = 1.72 m/s,
+/// and needs at least (26.82 − 1.72) / 4.854 = 5.17 s more to 60 mph.
+#[test]
+fn zero_to_sixty_does_not_rise_with_power() {
+    let a = 0.9 * 0.55 * G;
+    let bound = (mph_to_mps(60.0) - (2.0 * a * M_PER_FT).sqrt()) / a;
+    let keys: Vec<String> = FAMILIES
+        .iter()
+        .map(|(t, e)| format!("midsize/premium/conv/{e}/{t}/MR0/AERO0/ROLL0"))
+        .collect();
+    std::thread::scope(|s| {
+        for key in &keys {
+            s.spawn(move || {
+                let spec = VehicleSpec::from_catalog_key(key).unwrap();
+                let mut last = f64::INFINITY;
+                for kw in [150.0, 200.0, 300.0, 400.0, 600.0, 800.0] {
+                    let mut sp = spec.clone();
+                    sp.engine.power_kw = Some(kw);
+                    let veh = build(&sp, Path::new(".")).unwrap();
+                    let t = acceleration_times(&veh).unwrap().zero_to_sixty_s;
+                    assert!(
+                        t <= last + 0.05,
+                        "{key}: {t:.3} s at {kw} kW after {last:.3} s"
+                    );
+                    assert!(t >= bound, "{key}: {t:.3} s at {kw} kW beats the grip");
+                    last = t;
+                }
+            });
+        }
+    });
+}
