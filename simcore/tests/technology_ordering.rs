@@ -43,11 +43,14 @@ const ENGINE_STEPS: [(&str, &str, &str); 24] = [
 ];
 
 /// Steps that do not improve in this model, with the reason (see docs/technology-ordering.md).
-const EXCEPTIONS: [(&str, &str, &str); 6] = [
+const EXCEPTIONS: [(&str, &str, &str); 9] = [
     ("compact", "eng12 -> eng13", DOWNSIZING),
     ("midsize", "eng12 -> eng13", DOWNSIZING),
     ("small_suv", "eng12 -> eng13", DOWNSIZING),
     ("midsize_suv", "eng12 -> eng13", DOWNSIZING),
+    ("compact", "8AUp -> 10AUp", TEN_SPEED),
+    ("midsize", "8AUp -> 10AUp", TEN_SPEED),
+    ("small_suv", "8AUp -> 10AUp", TEN_SPEED),
     ("midsize_suv", "8AUp -> 10AUp", TEN_SPEED),
     ("pickup", "8AUp -> 10AUp", TEN_SPEED),
 ];
