@@ -216,8 +216,8 @@ pub fn size(path: &Path, json_out: bool) -> Result<String> {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "sized engine power  {:.1} kW (grade alone needs {:.1} kW)",
-        r.engine_power_kw, r.grade_power_kw
+        "sized engine power  {:.1} kW (grade alone needs {:.1} kW, top speed {:.1} kW)",
+        r.engine_power_kw, r.grade_power_kw, r.top_speed_power_kw
     );
     let _ = writeln!(out, "engine mass         {:.1} kg", r.engine_mass_kg);
     let _ = writeln!(
@@ -225,6 +225,7 @@ pub fn size(path: &Path, json_out: bool) -> Result<String> {
         "curb / test / GVWR  {:.0} / {:.0} / {:.0} kg",
         r.curb_mass_kg, r.test_mass_kg, r.gvwr_kg
     );
+    let _ = writeln!(out, "0-30 mph            {:.2} s", r.zero_to_thirty_s);
     let _ = writeln!(
         out,
         "0-60 mph            {:.2} s (target {:.1})",
@@ -237,9 +238,21 @@ pub fn size(path: &Path, json_out: bool) -> Result<String> {
     );
     let _ = writeln!(
         out,
-        "6 % grade at GVWR   {:.1} mph (target {:.0})",
+        "6 % grade           {:.1} mph at {:.0} kg (target {:.0})",
         r.grade_speed_mph,
+        r.grade_mass_kg,
         mps_to_mph(r.targets.grade_speed_mps)
+    );
+    let _ = writeln!(
+        out,
+        "top speed           {:.1} mph{}",
+        r.top_speed_mph,
+        r.targets
+            .min_top_speed_mps
+            .map_or(String::new(), |v| format!(
+                " (more than {:.0})",
+                mps_to_mph(v)
+            ))
     );
     let _ = writeln!(out, "binding constraint  {:?}", r.binding);
     let _ = writeln!(out, "iterations:");

@@ -23,7 +23,7 @@ pub struct SizedFigures {
     pub fifty_to_eighty_s: f64,
     /// Sustained speed on the 6 % grade at the grade mass (mph).
     pub grade_speed_mph: f64,
-    /// Top speed on the level at test mass (mph).
+    /// Top speed on the level at test mass (mph), at most 156.6 mph (the end of the search).
     pub top_speed_mph: f64,
     /// The specification that set the engine size.
     pub binding: Constraint,

@@ -112,7 +112,8 @@ pub struct SizingResult {
     pub grade_speed_mph: f64,
     /// Mass the grade is climbed with (kg): GVWR, or curb + payload when larger.
     pub grade_mass_kg: f64,
-    /// Top speed on the level at test mass (mph).
+    /// Top speed on the level at test mass (mph); the search ends at 70 m/s (156.6 mph), so a
+    /// faster vehicle shows that.
     pub top_speed_mph: f64,
     /// Targets used.
     pub targets: Targets,
