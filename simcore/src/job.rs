@@ -347,9 +347,60 @@ mod tests {
             (r.engine_power_kw, r.engine_mass_kg)
         );
         assert!(e.binding.is_none() && r.binding.is_some());
+        // The reference's achieved figures travel to the dependent unchanged.
+        let figures = r.sizing.expect("a reference records its figures");
+        assert_eq!(Some(figures.binding), r.binding);
+        assert_eq!(e.sizing, r.sizing);
+        assert_eq!(d.sizing, r.sizing);
         assert!(
             e.combined_gal_per_100mi.unwrap() < r.combined_gal_per_100mi.unwrap(),
             "8AU beats 6AU"
         );
+    }
+
+    /// Results and jobs written before the figures travelled still read (the store holds results
+    /// as JSON), and their inherited digest is the one they were stored with: FNV-1a over the
+    /// power's and the mass's bits.
+    #[test]
+    fn older_results_and_jobs_read_without_figures_and_keep_their_digest() {
+        let job = r#"{"key":"k","kind":{"Dependent":{"reference":"r","inherited":
+            {"engine_power_kw":101.5,"engine_mass_kg":109.0}}},"procedures":[],"step_s":0.1}"#;
+        let job: JobSpec = serde_json::from_str(job).unwrap();
+        let JobKind::Dependent { inherited, .. } = job.kind else {
+            panic!("a dependent");
+        };
+        assert_eq!(inherited.sizing, None);
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in 101.5_f64
+            .to_bits()
+            .to_le_bytes()
+            .iter()
+            .chain(&109.0_f64.to_bits().to_le_bytes())
+        {
+            h ^= *b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        assert_eq!(inherited.digest(), h);
+        // With figures the digest covers them too.
+        let with = super::Inherited {
+            sizing: Some(super::SizedFigures {
+                zero_to_thirty_s: 3.0,
+                zero_to_sixty_s: 9.0,
+                fifty_to_eighty_s: 8.9,
+                grade_speed_mph: 90.0,
+                top_speed_mph: 120.0,
+                binding: crate::sizing::Constraint::ZeroToSixty,
+            }),
+            ..inherited
+        };
+        assert_ne!(with.digest(), h);
+        let old = r#"{"key":"k","inherited_from":null,"inherited_digest":0,"engine_power_kw":1.0,
+            "engine_mass_kg":2.0,"curb_mass_kg":3.0,"test_mass_kg":4.0,"binding":"zero_to_sixty",
+            "ftp_gal_per_100mi":null,"hwfet_gal_per_100mi":null,"combined_gal_per_100mi":null,
+            "ftp_mpg":null,"hwfet_mpg":null,"combined_mpg":null,"us06_mpg":null,
+            "combined_co2_g_per_mi":null,"cycles":[],"trace_miss_s":0.0,"simulator":"s"}"#;
+        let r: super::JobResult = serde_json::from_str(old).unwrap();
+        assert_eq!(r.sizing, None);
+        assert_eq!(r.binding, Some(crate::sizing::Constraint::ZeroToSixty));
     }
 }
