@@ -152,7 +152,8 @@ impl TorqueConverter {
     /// pedal, not in the cycles' steps.
     pub fn impeller_speed_for_turbine_torque(&self, w_tur: f64, t_tur: f64) -> f64 {
         let w_t = num::max(w_tur, 0.0);
-        if !(t_tur > 0.0) {
+        // (NaN and non-positive torques alike need no slip.)
+        if t_tur.is_nan() || t_tur <= 0.0 {
             return w_t;
         }
         let turbine = |w: f64| {
@@ -293,6 +294,24 @@ mod tests {
         assert_eq!(tc.torque_ratio(0.9), 1.0);
         let (t_imp, _) = tc.coupling_torques(300.0, 300.0 * 0.9999);
         assert!(t_imp < 0.5, "almost no torque at SR = 1, got {t_imp}");
+    }
+
+    #[test]
+    fn impeller_speed_for_a_turbine_torque_delivers_it() {
+        let tc = TorqueConverter::new(ConverterFamily::LightDuty, 200.0).unwrap();
+        // At stall the turbine gives twice the impeller's torque: 400 N·m at the 2400 rpm stall
+        // speed of a 200 N·m engine.
+        let w = tc.impeller_speed_for_turbine_torque(0.0, 400.0);
+        assert!((w - rpm_to_radps(2400.0)).abs() < 1e-2, "{w} rad/s");
+        for (w_t, t) in [(50.0, 150.0), (200.0, 300.0), (400.0, 60.0)] {
+            let w = tc.impeller_speed_for_turbine_torque(w_t, t);
+            let (_, t_tur) = tc.coupling_torques(w, w_t);
+            assert!(
+                w > w_t && (t_tur - t).abs() < 0.01 * t,
+                "{w_t}: {t_tur} vs {t}"
+            );
+        }
+        assert_eq!(tc.impeller_speed_for_turbine_torque(120.0, 0.0), 120.0);
     }
 
     #[test]
