@@ -116,6 +116,39 @@ fn size_prints_the_binding_constraint() {
 }
 
 #[test]
+fn plan_check_sizing_sizes_every_reference_to_table_73() {
+    let o = cafesim(&["plan", "studies/demo.toml", "--check-sizing", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // The demo's 16 references (two classes, four engines, two sized MR levels), none failed.
+    assert_eq!(
+        (v["references"].as_u64(), v["failed"].as_u64()),
+        (Some(16), Some(0))
+    );
+    for r in v["references_sized"].as_array().unwrap() {
+        let key = r["key"].as_str().unwrap();
+        // Table 73: midsize base 9 s, pickup base 7 s, for both times.
+        let target = if key.starts_with("midsize/") {
+            9.0
+        } else {
+            7.0
+        };
+        let (t060, t5080) = (
+            r["zero_to_sixty_s"].as_f64().unwrap(),
+            r["fifty_to_eighty_s"].as_f64().unwrap(),
+        );
+        assert!(t060.max(t5080) <= target + 0.1 + 1e-9, "{key}");
+        let binding = r["binding"].as_str().unwrap();
+        let t = if binding == "zero_to_sixty" {
+            t060
+        } else {
+            t5080
+        };
+        assert!((t - target).abs() <= 0.1 + 1e-9, "{key}: {binding} {t}");
+    }
+}
+
+#[test]
 fn catalog_lists_every_engine_of_tables_64_and_67() {
     let o = cafesim(&["catalog", "engines", "--json"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
