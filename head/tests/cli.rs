@@ -138,13 +138,16 @@ fn plan_check_sizing_sizes_every_reference_to_table_73() {
             r["fifty_to_eighty_s"].as_f64().unwrap(),
         );
         assert!(t060.max(t5080) <= target + 0.1 + 1e-9, "{key}");
-        let binding = r["binding"].as_str().unwrap();
-        let t = if binding == "zero_to_sixty" {
-            t060
-        } else {
-            t5080
+        // The binding acceleration within 0.1 s of its target (the grade or the top speed may
+        // need more power and leave both faster).
+        let t = match r["binding"].as_str().unwrap() {
+            "zero_to_sixty" => Some(t060),
+            "fifty_to_eighty" => Some(t5080),
+            _ => None,
         };
-        assert!((t - target).abs() <= 0.1 + 1e-9, "{key}: {binding} {t}");
+        if let Some(t) = t {
+            assert!((t - target).abs() <= 0.1 + 1e-9, "{key}: {t} s");
+        }
     }
 }
 
