@@ -184,3 +184,52 @@ fn zero_to_sixty_does_not_rise_with_power() {
         }
     });
 }
+
+/// A full-pedal run at 500 kW, where traction control holds every family at the grip: no step
+/// accelerates the car beyond 0.9 × 0.55 g (the tyre force over the static mass bounds the
+/// acceleration of the heavier equivalent mass), and the energy booked by each step (the
+/// traction-limited converter launch, launch clutch, CVT and the upshifts whose shifting clutches
+/// slip) closes the balance against the engine work to rounding.
+#[test]
+fn full_pedal_runs_stay_within_the_grip_and_close_their_energy_balance() {
+    use simcore::powertrain::{Demand, StepEnv};
+    let a_max = 0.9 * 0.55 * G;
+    for (t, e) in FAMILIES {
+        let key = format!("midsize/premium/conv/{e}/{t}/MR0/AERO0/ROLL0");
+        let mut spec = VehicleSpec::from_catalog_key(&key).unwrap();
+        spec.engine.power_kw = Some(500.0);
+        let veh = build(&spec, Path::new(".")).unwrap();
+        let pt = veh.powertrain.prepare(&veh.body);
+        let mut st = veh.powertrain.initial_state();
+        let (dt, mut v) = (0.05, 0.0);
+        let (mut work, mut dest) = (0.0, 0.0);
+        let mut shifts = 0;
+        while v < mph_to_mps(80.0) {
+            let out = pt.step::<true>(&mut st, Demand::FullThrottle, &StepEnv::new(v, 0.0, dt));
+            let a = (out.v_next - v) / dt;
+            assert!(a <= a_max * (1.0 + 1e-9), "{key}: {a} m/s² at {v} m/s");
+            let x = &out.energy;
+            work += out.engine_work_j;
+            dest += x.accessory_j
+                + x.engine_inertia_j
+                + x.converter_loss_j
+                + x.clutch_loss_j
+                + x.gearbox_loss_j
+                + x.final_drive_loss_j
+                + x.vehicle_ke_j
+                + x.brake_j
+                + x.drag_j
+                + x.rolling_j
+                + x.grade_j;
+            shifts += usize::from(out.shift_started);
+            v = out.v_next;
+        }
+        let rel = (work - dest).abs() / work;
+        assert!(rel < 1e-9, "{key}: {work} J vs {dest} J");
+        // Geared boxes shift on the way to 80 mph, so the slipping upshift is exercised.
+        assert!(
+            t.starts_with("CVT") || shifts >= 2,
+            "{key}: {shifts} shifts"
+        );
+    }
+}

@@ -22,8 +22,13 @@ pub struct Wheel {
     /// Maximum friction-brake torque of all wheels (N·m), Eq 58: constant across vehicles.
     pub max_brake_torque_nm: f64,
     /// Largest tractive force over vehicle weight: tyre friction 0.9 times a 55 % share of the weight
-    /// on the driven axle under acceleration. The report's wheel has no slip model; without this
-    /// limit sizing would accept 0-60 mph times no tyre can deliver.
+    /// on the driven axle under acceleration. The report's wheel has no slip model (its 0-60 mph
+    /// clock starts after 1 ft to keep "tire and clutch slip" out of the test, section "Vehicle
+    /// Powertrain Sizing Algorithms"); without this limit sizing would accept 0-60 mph times no
+    /// tyre can deliver. 0.9 is the upper end of the peak friction of a tyre on dry asphalt
+    /// (Wong, *Theory of Ground Vehicles*, Table 1.3: 0.8-0.9). The powertrain applies it as
+    /// traction control: the tyre force, not the engine torque, is held to it, the rotating parts'
+    /// share of the torque counted (`Conventional`'s full-pedal step).
     pub traction_coefficient: f64,
 }
 

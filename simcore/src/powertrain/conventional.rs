@@ -541,7 +541,7 @@ impl Prepared<'_> {
                 w_n
             }
         } else {
-            this.launch_clutch::<FULL>(
+            let (w, t_clutch_e) = this.launch_clutch::<FULL>(
                 &c,
                 st,
                 demand,
@@ -549,7 +549,13 @@ impl Prepared<'_> {
                 (t_avail, t_clutch_max),
                 gc.slip,
                 &mut out,
-            )
+            );
+            // At full pedal the launch controller sets the engine torque (traction control
+            // holds it below full load); following a trace the request stands.
+            if full {
+                t_e = t_clutch_e;
+            }
+            w
         };
         let fuel_cut = fuel_cut && t_e <= cv.ctt + 1e-9;
 
@@ -725,7 +731,8 @@ fn bounded_request(full: bool, t_req: f64, t_min: f64, t_top: f64, t_acc: f64) -
 
 impl Conventional {
     /// Launch-clutch step (DCT, manual) while the clutch slips or is open; at full pedal the clutch
-    /// passes at most `t_clutch_max` (traction control).
+    /// passes at most `t_clutch_max` (traction control). Returns the engine speed at the end of
+    /// the step and the engine torque.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn launch_clutch<const FULL: bool>(
@@ -737,7 +744,7 @@ impl Conventional {
         (t_avail, t_clutch_max): (f64, f64),
         m_slip: Mass,
         out: &mut StepOut,
-    ) -> f64 {
+    ) -> (f64, f64) {
         let idle = self.engine.idle_speed_radps;
         let j_e = self.engine.inertia_kgm2;
         let full = matches!(demand, Demand::FullThrottle);
@@ -783,7 +790,7 @@ impl Conventional {
             m_slip,
             out,
         );
-        w_next
+        (w_next, t_e)
     }
 
     /// CVT ratio control: the ratio that puts the engine on its best-efficiency line for the power
