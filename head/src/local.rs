@@ -75,10 +75,7 @@ pub fn run_study(
                 *d = true;
             }
             if referenced.get(idx as usize).copied().unwrap_or(false) {
-                let inherited = Inherited {
-                    engine_power_kw: s.result.engine_power_kw,
-                    engine_mass_kg: s.result.engine_mass_kg,
-                };
+                let inherited = Inherited::from_result(&s.result);
                 inherit.insert(idx, (s.result.key, inherited));
             }
             Ok(())
@@ -141,9 +138,11 @@ const CYCLE_FIELDS: [&str; 6] = [
     "time_in_gear_s",
 ];
 
-/// Writes the export: one row per variant with its technologies, sizing provenance, figures and
-/// the run's provenance (study hash, simulator version, worker, attempt). The rows are streamed
-/// from the store one at a time, in variant order; returns the number written.
+/// Writes the export: one row per variant with its technologies, sizing provenance (with the
+/// reference's binding constraint and achieved 0-30, 0-60, 50-80 mph times, grade and top speeds,
+/// which its dependents carry), figures and the run's provenance (study hash, simulator version,
+/// worker, attempt). The rows are streamed from the store one at a time, in variant order; returns
+/// the number written.
 pub fn write_csv(study: &Study, store: Store, path: &Path) -> Result<usize> {
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
@@ -158,6 +157,11 @@ pub fn write_csv(study: &Study, store: Store, path: &Path) -> Result<usize> {
             "curb_mass_kg",
             "test_mass_kg",
             "binding_constraint",
+            "zero_to_thirty_s",
+            "zero_to_sixty_s",
+            "fifty_to_eighty_s",
+            "grade_speed_mph",
+            "top_speed_mph",
             "ftp_gal_per_100mi",
             "hwfet_gal_per_100mi",
             "combined_gal_per_100mi",
@@ -203,7 +207,20 @@ pub fn write_csv(study: &Study, store: Store, path: &Path) -> Result<usize> {
         row.push(format!("{}", r.engine_mass_kg));
         row.push(format!("{}", r.curb_mass_kg));
         row.push(format!("{}", r.test_mass_kg));
-        row.push(r.binding.map_or(String::new(), |b| format!("{b:?}")));
+        // The reference's binding constraint and achieved figures, carried by its dependents
+        // (empty for results stored before the figures were recorded).
+        let binding = r.sizing.map(|f| f.binding).or(r.binding);
+        row.push(binding.map_or(String::new(), |b| format!("{b:?}")));
+        let f = r.sizing;
+        for x in [
+            f.map(|f| f.zero_to_thirty_s),
+            f.map(|f| f.zero_to_sixty_s),
+            f.map(|f| f.fifty_to_eighty_s),
+            f.map(|f| f.grade_speed_mph),
+            f.map(|f| f.top_speed_mph),
+        ] {
+            row.push(opt(x));
+        }
         for x in [
             r.ftp_gal_per_100mi,
             r.hwfet_gal_per_100mi,

@@ -116,6 +116,42 @@ fn size_prints_the_binding_constraint() {
 }
 
 #[test]
+fn plan_check_sizing_sizes_every_reference_to_table_73() {
+    let o = cafesim(&["plan", "studies/demo.toml", "--check-sizing", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // The demo's 16 references (two classes, four engines, two sized MR levels), none failed.
+    assert_eq!(
+        (v["references"].as_u64(), v["failed"].as_u64()),
+        (Some(16), Some(0))
+    );
+    for r in v["references_sized"].as_array().unwrap() {
+        let key = r["key"].as_str().unwrap();
+        // Table 73: midsize base 9 s, pickup base 7 s, for both times.
+        let target = if key.starts_with("midsize/") {
+            9.0
+        } else {
+            7.0
+        };
+        let (t060, t5080) = (
+            r["zero_to_sixty_s"].as_f64().unwrap(),
+            r["fifty_to_eighty_s"].as_f64().unwrap(),
+        );
+        assert!(t060.max(t5080) <= target + 0.1 + 1e-9, "{key}");
+        // The binding acceleration within 0.1 s of its target (the grade or the top speed may
+        // need more power and leave both faster).
+        let t = match r["binding"].as_str().unwrap() {
+            "zero_to_sixty" => Some(t060),
+            "fifty_to_eighty" => Some(t5080),
+            _ => None,
+        };
+        if let Some(t) = t {
+            assert!((t - target).abs() <= 0.1 + 1e-9, "{key}: {t} s");
+        }
+    }
+}
+
+#[test]
 fn catalog_lists_every_engine_of_tables_64_and_67() {
     let o = cafesim(&["catalog", "engines", "--json"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -194,6 +230,20 @@ fn run_writes_one_row_per_variant_and_dependents_carry_their_reference_power() {
         .iter()
         .map(|r| (&r[0], &r[col("engine_power_kw")]))
         .collect();
+    // The reference's sizing figures and binding constraint, which its dependents carry.
+    let sized_cols = [
+        "binding_constraint",
+        "zero_to_thirty_s",
+        "zero_to_sixty_s",
+        "fifty_to_eighty_s",
+        "grade_speed_mph",
+        "top_speed_mph",
+    ];
+    let figures = |r: &csv::StringRecord| -> Vec<String> {
+        sized_cols.iter().map(|c| r[col(c)].to_string()).collect()
+    };
+    let by_key: std::collections::HashMap<&str, Vec<String>> =
+        rows.iter().map(|r| (&r[0], figures(r))).collect();
     let mut inherited = 0;
     for row in &rows {
         if &row[col("sized_or_inherited")] == "inherited" {
@@ -204,8 +254,17 @@ fn run_writes_one_row_per_variant_and_dependents_carry_their_reference_power() {
                 "{} inherits {}",
                 &row[0], reference
             );
+            assert_eq!(by_key[&row[0]], by_key[reference], "{} carries", &row[0]);
         } else {
             assert!(row[col("binding_constraint")].len() > 3);
+            // A reference sized to an acceleration target meets it within 0.1 s (Table 73:
+            // 9 s for midsize base, the demo's class).
+            let t060: f64 = row[col("zero_to_sixty_s")].parse().unwrap();
+            let t5080: f64 = row[col("fifty_to_eighty_s")].parse().unwrap();
+            let t030: f64 = row[col("zero_to_thirty_s")].parse().unwrap();
+            assert!(t060.max(t5080) <= 9.1 && t030 < t060, "{}", &row[0]);
+            let top: f64 = row[col("top_speed_mph")].parse().unwrap();
+            assert!(top > 100.0, "{} top speed {top}", &row[0]);
         }
     }
     assert_eq!(inherited, 288 - 16);

@@ -145,6 +145,38 @@ impl TorqueConverter {
         }
     }
 
+    /// The impeller speed (rad/s, ≥ `w_tur`) at which the turbine delivers `t_tur` (N·m) with the
+    /// turbine at `w_tur`: the root of `TR(SR)·(ω/CF(SR))² = t_tur`, `SR = ω_t/ω` (Eq 33-35). The
+    /// turbine torque rises with the impeller speed (ω/CF grows and TR grows as SR falls), so the
+    /// root is bracketed and found by bisection to 1e-3 rad/s. Used by traction control at full
+    /// pedal, not in the cycles' steps.
+    pub fn impeller_speed_for_turbine_torque(&self, w_tur: f64, t_tur: f64) -> f64 {
+        let w_t = num::max(w_tur, 0.0);
+        // (NaN and non-positive torques alike need no slip.)
+        if t_tur.is_nan() || t_tur <= 0.0 {
+            return w_t;
+        }
+        let turbine = |w: f64| {
+            let [cf, tr] = self.curves.at(if w > 0.0 { w_t / w } else { 0.0 });
+            tr * (w / cf) * (w / cf)
+        };
+        let mut lo = w_t;
+        let mut hi = num::max(w_t, 1.0) * 2.0;
+        while turbine(hi) < t_tur && hi < 1e5 {
+            lo = hi;
+            hi *= 2.0;
+        }
+        while hi - lo > 1e-3 {
+            let mid = 0.5 * (lo + hi);
+            if turbine(mid) < t_tur {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     /// Impeller torque (N·m) with the impeller at rest (SR 0 in overrun, the stall capacity).
     #[inline(always)]
     fn impeller_torque_at_rest(&self, w_tur: f64) -> f64 {
@@ -262,6 +294,24 @@ mod tests {
         assert_eq!(tc.torque_ratio(0.9), 1.0);
         let (t_imp, _) = tc.coupling_torques(300.0, 300.0 * 0.9999);
         assert!(t_imp < 0.5, "almost no torque at SR = 1, got {t_imp}");
+    }
+
+    #[test]
+    fn impeller_speed_for_a_turbine_torque_delivers_it() {
+        let tc = TorqueConverter::new(ConverterFamily::LightDuty, 200.0).unwrap();
+        // At stall the turbine gives twice the impeller's torque: 400 N·m at the 2400 rpm stall
+        // speed of a 200 N·m engine.
+        let w = tc.impeller_speed_for_turbine_torque(0.0, 400.0);
+        assert!((w - rpm_to_radps(2400.0)).abs() < 1e-2, "{w} rad/s");
+        for (w_t, t) in [(50.0, 150.0), (200.0, 300.0), (400.0, 60.0)] {
+            let w = tc.impeller_speed_for_turbine_torque(w_t, t);
+            let (_, t_tur) = tc.coupling_torques(w, w_t);
+            assert!(
+                w > w_t && (t_tur - t).abs() < 0.01 * t,
+                "{w_t}: {t_tur} vs {t}"
+            );
+        }
+        assert_eq!(tc.impeller_speed_for_turbine_torque(120.0, 0.0), 120.0);
     }
 
     #[test]

@@ -425,8 +425,17 @@ impl Prepared<'_> {
             && w_e > this.fuel_cut.min_speed_radps
             && (st.locked || !has_tc);
         let t_min = if fuel_cut { cv.ctt } else { 0.0 };
-        // Traction control: the engine torque is held to what the tyres can pass to the road.
-        let t_traction = self.f_traction * gc.r_inv_k_eta * inv_tr + t_acc;
+        // Traction control: the engine torque is held to what the tyres can pass to the road. At
+        // full pedal the rotating parts' share is counted (see `full_pedal_traction`); following a
+        // trace the demand is a wheel force, capped as it stands.
+        let (t_traction, t_clutch_max) = if full {
+            self.full_pedal_traction(st, gc, (v, w_kin), f_res, t_acc, dt)
+        } else {
+            (
+                self.f_traction * gc.r_inv_k_eta * inv_tr + t_acc,
+                f64::INFINITY,
+            )
+        };
         let t_top = num::max(num::min(t_avail, t_traction), t_min);
         // The request is nearly always strictly within its bounds; then it is the torque, as
         // `num::clamp` would give (at a bound, the rare branch gives clamp's own result). A branch
@@ -463,7 +472,7 @@ impl Prepared<'_> {
             t_acc,
         };
         let w_next = if st.locked {
-            coupling::rigid::<FULL>(
+            let w = coupling::rigid::<FULL>(
                 &this.gearbox,
                 &this.final_drive,
                 &c,
@@ -473,7 +482,19 @@ impl Prepared<'_> {
                 alpha,
                 gc.locked.inv,
                 &mut out,
-            )
+            );
+            if full
+                && torque_factor.is_some()
+                && w_e > w_kin
+                && m_w * (out.v_next - v) * inv_dt + f_res > self.f_traction
+            {
+                let (w_slip, t_e_slip) =
+                    self.upshift_at_traction::<FULL>(&c, gc, (w_e, t_e), t_clutch_max, &mut out);
+                t_e = t_e_slip;
+                w_slip
+            } else {
+                w
+            }
         } else if let Some(tc) = &this.converter {
             let j_e = this.engine.inertia_kgm2 + tc.impeller_inertia_kgm2;
             if idling {
@@ -520,7 +541,21 @@ impl Prepared<'_> {
                 w_n
             }
         } else {
-            this.launch_clutch::<FULL>(&c, st, demand, t_in_req, t_avail, gc.slip, &mut out)
+            let (w, t_clutch_e) = this.launch_clutch::<FULL>(
+                &c,
+                st,
+                demand,
+                t_in_req,
+                (t_avail, t_clutch_max),
+                gc.slip,
+                &mut out,
+            );
+            // At full pedal the launch controller sets the engine torque (traction control
+            // holds it below full load); following a trace the request stands.
+            if full {
+                t_e = t_clutch_e;
+            }
+            w
         };
         let fuel_cut = fuel_cut && t_e <= cv.ctt + 1e-9;
 
@@ -571,6 +606,115 @@ impl Prepared<'_> {
     }
 }
 
+impl Prepared<'_> {
+    /// Traction control at full pedal: the largest engine torque, and the largest clutch torque,
+    /// that keep the tyre force at the traction limit `F` (see
+    /// [`Wheel::traction_coefficient`](crate::components::wheel::Wheel)). The vehicle then
+    /// accelerates at `a = (F − road load) / m_w`, and the rotating parts between engine and tyre
+    /// take their share of the torque before the tyre sees it (Eq 17, 60: they are part of the
+    /// equivalent mass). With the driveline rigid the axle must pass `F + kr·T_j`, where
+    /// `T_j = J_engine-side·(kr·(v + a·dt) − ω)/dt` is the rigid solver's inertia torque
+    /// (`J·kr·a` in a fixed gear); with the converter unlocked the turbine must pass
+    /// `F + J_turbine-side·kr²·a` at the axle, reached at the impeller speed ω* where the turbine
+    /// torque of Eq 33-35 equals it, and the engine torque that brings the engine there over the
+    /// step is `J_e·(ω* − ω)/dt + T_impeller(ω*) + T_acc` (the converter solver's implicit
+    /// balance); a slipping clutch (launch clutch, or the shifting clutches in
+    /// [`Self::upshift_at_traction`]) passes the turbine-side figure. Axle forces are turned into
+    /// gearbox-input torques through the gearbox and final-drive losses. Holding the engine torque
+    /// to the tyre's share alone would let the engine's inertia (which grows with its power) rob
+    /// the tyre of its grip, and 0-60 mph would grow with more power.
+    #[cold]
+    #[inline(never)]
+    fn full_pedal_traction(
+        &self,
+        st: &ConvState,
+        gc: &GearConst,
+        (v, w_kin): (f64, f64),
+        f_res: f64,
+        t_acc: f64,
+        dt: f64,
+    ) -> (f64, f64) {
+        let pt = self.pt;
+        let f = self.f_traction;
+        let a = num::max((f - f_res) / self.consts.m_w, 0.0);
+        let kr2 = gc.kr * gc.kr;
+        // The gearbox-input torque that gives axle force `f_axle` through the gearbox and final
+        // drive losses (the solvers' own `driveline`), by fixed-point steps from the η̂ estimate:
+        // the axle force rises with slope ≈ k·η/r, so each step shrinks the error by |1 − η/η̂|.
+        let w_fd = v * self.fd_per_r;
+        let input_for = |f_axle: f64| {
+            let axle = |t: f64| {
+                let t_fd = (t - pt.gearbox.loss_torque(st.gear, gc.k_g, w_kin, t)) * gc.k_g;
+                (t_fd - pt.final_drive.loss_torque(w_fd, t_fd)) * self.fd_per_r
+            };
+            let mut t = f_axle * gc.r_inv_k_eta;
+            for _ in 0..4 {
+                t += (f_axle - axle(t)) * gc.r_inv_k_eta;
+            }
+            t
+        };
+        let t_slip = input_for(f + self.consts.j_slip * kr2 * a);
+        if st.locked {
+            // The engine-side inertia torque of the rigid step: the engine goes to kr·v at the
+            // end of the step (kr·a·J in a fixed gear; in a CVT whose ratio falls as the vehicle
+            // gathers speed, what the engine speed actually does).
+            let t_j = self.consts.j_es * (gc.kr * (v + a * dt) - st.w_e) / dt;
+            let t_in = input_for(f + gc.kr * t_j);
+            return (t_in + t_acc, t_slip);
+        }
+        match &pt.converter {
+            Some(tc) => {
+                let j_e = pt.engine.inertia_kgm2 + tc.impeller_inertia_kgm2;
+                let w_star = tc.impeller_speed_for_turbine_torque(w_kin, t_slip);
+                let t_imp = tc.coupling_torques(w_star, w_kin).0;
+                (j_e * (w_star - st.w_e) / dt + t_imp + t_acc, t_slip)
+            }
+            None => (f64::INFINITY, t_slip),
+        }
+    }
+
+    /// An upshift at full pedal whose rigid step would pass the tyre more than its traction limit
+    /// (the engine's inertia released in one step, a surge that grows with the engine's size): the
+    /// shifting clutches slip instead, passing at most `t_clutch_max` (the traction-limited torque
+    /// at the gearbox input, see [`Self::full_pedal_traction`]), while the engine speed falls
+    /// towards the new gear's speed with the report's shift lag (Eq 10, time constant
+    /// `speed_filter_tau_s`), the engine torque cut as far as that needs (never below zero).
+    /// Returns the engine speed at the end of the step and the engine torque.
+    #[cold]
+    #[inline(never)]
+    fn upshift_at_traction<const FULL: bool>(
+        &self,
+        c: &Ctx,
+        gc: &GearConst,
+        (w_e, t_e): (f64, f64),
+        t_clutch_max: f64,
+        out: &mut StepOut,
+    ) -> (f64, f64) {
+        let pt = self.pt;
+        // Inertia upstream of the shifting clutches: everything at engine speed but the gearbox
+        // input side, which turns with the new gear.
+        let j_up = pt.j_engine_side_kgm2 - self.consts.j_slip;
+        let tau = pt.gearbox.shift.speed_filter_tau_s;
+        let w_target = w_e + c.dt / (tau + c.dt) * (c.kr * c.v - w_e);
+        let t_lag = j_up * (w_target - w_e) * c.inv_dt;
+        let t_clutch = num::max(num::min(t_e - c.t_acc - t_lag, t_clutch_max), 0.0);
+        let t_e = num::clamp(t_clutch + c.t_acc + t_lag, 0.0, num::max(t_e, 0.0));
+        let w_next = w_e + (t_e - c.t_acc - t_clutch) * c.dt / j_up;
+        coupling::clutch_slip::<FULL>(
+            &pt.gearbox,
+            &pt.final_drive,
+            c,
+            w_e,
+            w_next,
+            t_e,
+            t_clutch,
+            gc.slip,
+            out,
+        );
+        (w_next, t_e)
+    }
+}
+
 /// The engine torque and the gearbox-input torque (less the accessories) when the request is out of
 /// its bounds or the pedal is held down (`full`): kept out of line, so that the test before it
 /// stays a branch.
@@ -586,7 +730,9 @@ fn bounded_request(full: bool, t_req: f64, t_min: f64, t_top: f64, t_acc: f64) -
 }
 
 impl Conventional {
-    /// Launch-clutch step (DCT, manual) while the clutch slips or is open.
+    /// Launch-clutch step (DCT, manual) while the clutch slips or is open; at full pedal the clutch
+    /// passes at most `t_clutch_max` (traction control). Returns the engine speed at the end of
+    /// the step and the engine torque.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn launch_clutch<const FULL: bool>(
@@ -595,10 +741,10 @@ impl Conventional {
         st: &mut ConvState,
         demand: Demand,
         t_in_req: f64,
-        t_avail: f64,
+        (t_avail, t_clutch_max): (f64, f64),
         m_slip: Mass,
         out: &mut StepOut,
-    ) -> f64 {
+    ) -> (f64, f64) {
         let idle = self.engine.idle_speed_radps;
         let j_e = self.engine.inertia_kgm2;
         let full = matches!(demand, Demand::FullThrottle);
@@ -621,7 +767,7 @@ impl Conventional {
         let t_inertia = j_e * (w_next - w_e) / c.dt;
         let (t_e, t_clutch) = if wants {
             let t_c = if full {
-                t_avail - t_acc - t_inertia
+                num::min(t_avail - t_acc - t_inertia, t_clutch_max)
             } else {
                 t_in_req
             };
@@ -644,7 +790,7 @@ impl Conventional {
             m_slip,
             out,
         );
-        w_next
+        (w_next, t_e)
     }
 
     /// CVT ratio control: the ratio that puts the engine on its best-efficiency line for the power
@@ -679,7 +825,16 @@ impl Conventional {
             }
         };
         let desired = (w_target / w_per_ratio).clamp(lo, hi);
-        let tau = 0.5;
+        // At full pedal the model-based ratio control (report Figure 34) holds the engine at its
+        // peak-power speed as the vehicle gathers speed, as a CVT does at wide-open throttle:
+        // the ratio follows the demand within the step. A first-order lag there trails the falling
+        // demand by τ·di/dt, which near the traction limit carries the engine past its maximum
+        // speed, where it gives no torque. Following a trace the lag smooths the ratio.
+        let tau = if matches!(demand, Demand::FullThrottle) {
+            0.0
+        } else {
+            0.5
+        };
         st.cvt_ratio += dt / (tau + dt) * (desired - st.cvt_ratio);
         st.cvt_ratio = st.cvt_ratio.clamp(lo, hi);
         st.cvt_ratio
