@@ -43,11 +43,12 @@ const ENGINE_STEPS: [(&str, &str, &str); 24] = [
 ];
 
 /// Steps that do not improve in this model, with the reason (see docs/technology-ordering.md).
-const EXCEPTIONS: [(&str, &str, &str); 9] = [
+const EXCEPTIONS: [(&str, &str, &str); 10] = [
     ("compact", "eng12 -> eng13", DOWNSIZING),
     ("midsize", "eng12 -> eng13", DOWNSIZING),
     ("small_suv", "eng12 -> eng13", DOWNSIZING),
     ("midsize_suv", "eng12 -> eng13", DOWNSIZING),
+    ("pickup", "eng12 -> eng13", DOWNSIZING),
     ("compact", "8AUp -> 10AUp", TEN_SPEED),
     ("midsize", "8AUp -> 10AUp", TEN_SPEED),
     ("small_suv", "8AUp -> 10AUp", TEN_SPEED),

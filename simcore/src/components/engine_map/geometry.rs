@@ -68,10 +68,18 @@ pub fn at_geometry(
 
 /// Displacement (L) and cylinder count of the catalog engine `design` sized to `peak_power_kw`, by
 /// the report's rule (Figure 244, Table 75): the displacement in proportion to power from the
-/// design's own (its `peak_power_kw` is the Table 64 reference), the cylinders from Table 75's
-/// thresholds for that displacement and aspiration.
+/// design's own (its `peak_power_kw` is the Table 64 reference), up to the largest displacement
+/// Table 75 lists for the aspiration, the cylinders from Table 75's thresholds for that
+/// displacement and aspiration.
 pub fn rulemaking_geometry(design: &EngineDesign, peak_power_kw: f64) -> (f64, u32) {
-    let displacement_l = design.displacement_l * peak_power_kw / design.peak_power_kw;
+    // Table 75 lists no light-duty engine above 6.2 L (naturally aspirated) or 3.0 L (turbo):
+    // the displacement stops there (or at the catalog engine's own, for the larger HD engines)
+    // and more power comes from the breathing, then from scaling (`at_geometry`).
+    let largest = cylinders_for_displacement(f64::MAX, design.is_turbo())
+        .1
+        .max(design.displacement_l);
+    let displacement_l =
+        (design.displacement_l * peak_power_kw / design.peak_power_kw).min(largest);
     let (cylinders, _, _) = cylinders_for_displacement(displacement_l, design.is_turbo());
     (displacement_l, cylinders)
 }
