@@ -18,6 +18,9 @@ use simcore::job::JobResult;
 /// Value format version of the records written here.
 const FORMAT_VERSION: u8 = 1;
 
+/// How long an open waits for a file lock this process's last handle has not released yet.
+pub const LOCK_WAIT: std::time::Duration = std::time::Duration::from_secs(5);
+
 /// Size of sled's page cache (bytes). sled's default is 1 GiB, which a head filled during a long
 /// run (2 GB resident at the end of the 520,800-variant tree together with the export); the
 /// writes are appends of small records and the reads sequential scans, which a small cache serves
@@ -105,15 +108,27 @@ pub struct Store {
 }
 
 impl Store {
-    /// Opens the sled database at `path` with the cache bounded to [`CACHE_CAPACITY_BYTES`].
+    /// Opens the sled database at `path` with the cache bounded to [`CACHE_CAPACITY_BYTES`]. A handle of this process that was just dropped releases the directory's file
+    /// lock from sled's flusher thread, a moment later (sled 0.34.7), so a lock held by it is
+    /// waited for, up to [`LOCK_WAIT`]; a lock still held after that (another process has the
+    /// store open) is the error it is.
     fn open_db(path: &Path) -> Result<sled::Db, StoreError> {
-        Self::sled(
-            path,
-            sled::Config::new()
+        let start = std::time::Instant::now();
+        loop {
+            match sled::Config::new()
                 .path(path)
                 .cache_capacity(CACHE_CAPACITY_BYTES)
-                .open(),
-        )
+                .open()
+            {
+                Err(sled::Error::Io(e))
+                    if e.kind() == std::io::ErrorKind::WouldBlock
+                        && start.elapsed() < LOCK_WAIT =>
+                {
+                    std::thread::sleep(std::time::Duration::from_millis(20));
+                }
+                r => return Self::sled(path, r),
+            }
+        }
     }
 
     fn sled<T>(path: &Path, r: sled::Result<T>) -> Result<T, StoreError> {

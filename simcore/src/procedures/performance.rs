@@ -161,25 +161,29 @@ pub fn max_wheel_force(veh: &Vehicle, v: f64) -> f64 {
 /// Highest steady speed (m/s) on `grade` (fraction) at mass `mass_kg`, or 0 if the vehicle cannot
 /// climb it at all. Searched from 0 to 250 km/h in 0.05 m/s steps.
 pub fn max_steady_speed(veh: &Vehicle, grade: f64, mass_kg: f64) -> f64 {
-    let mut ch = veh.body.chassis;
-    ch.mass_kg = mass_kg;
-    let (f_grade, cos_g) = ch.grade_force(grade);
-    let coast = ch.road_load.is_coastdown();
     let mut best = 0.0;
     let mut v = 0.5;
     while v < 70.0 {
-        let f_roll = if coast {
-            0.0
-        } else {
-            veh.body.wheel.rolling_force(v, mass_kg, cos_g)
-        };
-        let need = ch.drag_force(v) + f_roll + f_grade;
-        if max_wheel_force(veh, v) >= need {
+        if max_wheel_force(veh, v) >= steady_force_needed(veh, grade, mass_kg, v) {
             best = v;
         }
         v += 0.05;
     }
     best
+}
+
+/// Wheel force (N) that holds speed `v` (m/s) on `grade` (fraction) at mass `mass_kg`: drag (or
+/// the whole coastdown curve), rolling resistance and the grade force.
+pub fn steady_force_needed(veh: &Vehicle, grade: f64, mass_kg: f64, v: f64) -> f64 {
+    let mut ch = veh.body.chassis;
+    ch.mass_kg = mass_kg;
+    let (f_grade, cos_g) = ch.grade_force(grade);
+    let f_roll = if ch.road_load.is_coastdown() {
+        0.0
+    } else {
+        veh.body.wheel.rolling_force(v, mass_kg, cos_g)
+    };
+    ch.drag_force(v) + f_roll + f_grade
 }
 
 /// Runs every performance test; gradeability at the vehicle's GVWR.

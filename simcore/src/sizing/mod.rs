@@ -28,7 +28,9 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::procedures::performance::{acceleration_times, max_steady_speed};
+use crate::procedures::performance::{
+    acceleration_times, max_steady_speed, max_wheel_force, steady_force_needed,
+};
 use crate::units::mps_to_mph;
 use crate::vehicle::{build, Targets, Vehicle, VehicleSpec};
 
@@ -151,13 +153,35 @@ fn top_ok(veh: &Vehicle, t: &Targets) -> bool {
     t.min_top_speed_mps.is_none_or(|v| top_speed_mps(veh) > v)
 }
 
-/// Smallest power in `[lo, hi]` (kW) whose vehicle passes `ok`, by bisection, given that `hi` passes.
+/// Smallest power in `[lo, hi]` (kW) whose vehicle passes `ok`, by bisection to
+/// [`FLOOR_RESOLUTION_KW`], given that `hi` passes. With an estimate `guess`, the bracket is first
+/// narrowed to a few per cent around it (two builds instead of the bisection's first seven); the
+/// bisection then gives the same answer to its resolution.
 fn smallest_power(
     spec: &VehicleSpec,
     base: &Path,
     (mut lo, mut hi): (f64, f64),
+    guess: Option<f64>,
     ok: impl Fn(&Vehicle) -> bool,
 ) -> Result<f64> {
+    if let Some(g) = guess.filter(|g| g.is_finite() && *g > lo && *g < hi) {
+        let above = (g * (1.0 + GUESS_MARGIN)).min(hi);
+        if above < hi {
+            if ok(&at_power(spec, base, above)?) {
+                hi = above;
+            } else {
+                lo = above;
+            }
+        }
+        let below = (g * (1.0 - GUESS_MARGIN)).max(lo);
+        if below > lo && below < hi {
+            if ok(&at_power(spec, base, below)?) {
+                hi = below;
+            } else {
+                lo = below;
+            }
+        }
+    }
     while hi - lo > FLOOR_RESOLUTION_KW {
         let mid = 0.5 * (lo + hi);
         if ok(&at_power(spec, base, mid)?) {
@@ -169,8 +193,25 @@ fn smallest_power(
     Ok(hi)
 }
 
-/// The powers the grade and the top speed need (kW), each found alone.
-fn floor_powers(spec: &VehicleSpec, base: &Path, targets: &Targets) -> Result<(f64, f64)> {
+/// Half-width of the bracket around a floor estimate (fraction of the estimate).
+const GUESS_MARGIN: f64 = 0.04;
+
+/// Estimate of the power (kW) at which `veh`'s full-load wheel force at `v` equals `need` (N):
+/// the full-load force grows in proportion to the engine's power (its torque scales with it).
+fn power_for_force(veh: &Vehicle, v: f64, need: f64) -> Option<f64> {
+    let f = max_wheel_force(veh, v);
+    (f > 0.0).then(|| veh.powertrain_peak_power_kw() * need / f)
+}
+
+/// The powers the grade and the top speed need (kW), each found alone. The bisections start from
+/// estimates read off `first` (the vehicle at its own power): the power whose full-load force
+/// meets the force the grade, or the top speed, needs.
+fn floor_powers(
+    spec: &VehicleSpec,
+    base: &Path,
+    targets: &Targets,
+    first: &Vehicle,
+) -> Result<(f64, f64)> {
     let biggest = at_power(spec, base, MAX_POWER_KW)?;
     if !grade_ok(&biggest, targets) {
         return Err(Error::Sizing {
@@ -191,14 +232,31 @@ fn floor_powers(spec: &VehicleSpec, base: &Path, targets: &Targets) -> Result<(f
             ),
         });
     }
-    let p_grade = smallest_power(spec, base, (MIN_POWER_KW, MAX_POWER_KW), |v| {
+    let v_grade = targets.grade_speed_mps;
+    let grade_guess = power_for_force(
+        first,
+        v_grade,
+        steady_force_needed(first, targets.grade, grade_mass_kg(first, targets), v_grade),
+    );
+    let p_grade = smallest_power(spec, base, (MIN_POWER_KW, MAX_POWER_KW), grade_guess, |v| {
         grade_ok(v, targets)
     })?;
+    let top_guess = targets.min_top_speed_mps.and_then(|v_top| {
+        power_for_force(
+            first,
+            v_top,
+            steady_force_needed(first, 0.0, first.body.chassis.mass_kg, v_top),
+        )
+    });
     // The top speed rarely needs more than the grade: bisect only when the grade's engine fails it.
     let p_top = if top_ok(&at_power(spec, base, p_grade)?, targets) {
-        smallest_power(spec, base, (MIN_POWER_KW, p_grade), |v| top_ok(v, targets))?
+        smallest_power(spec, base, (MIN_POWER_KW, p_grade), top_guess, |v| {
+            top_ok(v, targets)
+        })?
     } else {
-        smallest_power(spec, base, (p_grade, MAX_POWER_KW), |v| top_ok(v, targets))?
+        smallest_power(spec, base, (p_grade, MAX_POWER_KW), top_guess, |v| {
+            top_ok(v, targets)
+        })?
     };
     Ok((p_grade, p_top))
 }
@@ -226,7 +284,7 @@ pub fn size(spec: &VehicleSpec, base: &Path) -> Result<SizingResult> {
             .into(),
     })?;
     let p0 = first.powertrain_peak_power_kw();
-    let (p_grade, p_top) = floor_powers(spec, base, &targets)?;
+    let (p_grade, p_top) = floor_powers(spec, base, &targets, &first)?;
     let floor = p_grade.max(p_top);
     let floor_binding = if p_top > p_grade {
         Constraint::TopSpeed

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::units::rpm_to_radps;
 
 use super::design::{DeacDesign, EngineDesign};
-use super::physics::{Model, Point, SpeedTerms};
+use super::physics::{Model, Point, SpeedTerms, CHARGE_FLOOR};
 use super::{peak_power_of, DeacMap, EngineMap};
 
 /// Speed-axis step above idle (rpm).
@@ -165,6 +165,45 @@ fn fuel_mep_for(models: &[Model], modes: &[Mode], sts: &[SpeedTerms], target: f6
     full.fuel_mep + slope * (target - full.bmep)
 }
 
+/// A mode's torque-independent terms at one speed (see [`Prepared::fuel_grid`]).
+struct ModeEnds {
+    mode: Mode,
+    /// Charge limit.
+    lim: f64,
+    /// The full-load point (at `lim`).
+    full: Point,
+    /// BMEP at the solver's lowest charge.
+    bmep_floor: f64,
+}
+
+/// [`fuel_mep_for`] with each mode's torque-independent terms known: the same result, bit for bit.
+fn fuel_mep_within(models: &[Model], ends: &[ModeEnds], sts: &[SpeedTerms], target: f64) -> f64 {
+    let mut best = f64::INFINITY;
+    let mut top: Option<(Mode, Point)> = None;
+    for e in ends {
+        let (m, st) = (&models[e.mode.model], &sts[e.mode.model]);
+        if target <= e.full.bmep {
+            let x = m.charge_for_bmep_within(
+                st,
+                e.mode.frac,
+                target,
+                e.lim,
+                (e.bmep_floor, e.full.bmep),
+            );
+            best = best.min(m.eval(st, x, e.mode.frac).fuel_mep);
+        } else if top.is_none_or(|(_, p)| e.full.bmep > p.bmep) {
+            top = Some((e.mode, e.full));
+        }
+    }
+    let Some((mode, full)) = top.filter(|_| !best.is_finite()) else {
+        return best;
+    };
+    let (m, st) = (&models[mode.model], &sts[mode.model]);
+    let below = m.eval(st, m.charge_limit(st, mode.frac) * 0.99, mode.frac);
+    let slope = ((full.fuel_mep - below.fuel_mep) / (full.bmep - below.bmep)).max(1.0);
+    full.fuel_mep + slope * (target - full.bmep)
+}
+
 /// Fuel rate (kg/s) of a fuel MEP (bar) at `n_rpm`: q Vd (n/120) / LHV.
 fn fuel_rate(q_bar: f64, vd: f64, n_rpm: f64, lhv: f64) -> f64 {
     q_bar * 1e5 * vd * n_rpm / 120.0 / lhv
@@ -260,9 +299,24 @@ impl Prepared {
     fn fuel_grid(&self, modes: &[Mode], torque: &[f64]) -> Vec<f64> {
         let mut out = Vec::with_capacity(self.speeds.len() * torque.len());
         for (sts, &n) in self.terms.iter().zip(&self.speeds) {
+            // What does not depend on the torque, once per speed and mode: the charge limit, the
+            // full-load point and the BMEP at the solver's lower bracket.
+            let ends: Vec<ModeEnds> = modes
+                .iter()
+                .map(|&mode| {
+                    let (m, st) = (&self.models[mode.model], &sts[mode.model]);
+                    let lim = m.charge_limit(st, mode.frac);
+                    ModeEnds {
+                        mode,
+                        lim,
+                        full: m.eval(st, lim, mode.frac),
+                        bmep_floor: m.eval(st, CHARGE_FLOOR, mode.frac).bmep,
+                    }
+                })
+                .collect();
             for &t in torque {
                 let bmep = t * 4.0 * PI / (1e5 * self.vd);
-                let q = fuel_mep_for(&self.models, modes, sts, bmep);
+                let q = fuel_mep_within(&self.models, &ends, sts, bmep);
                 out.push(fuel_rate(q, self.vd, n, self.lhv));
             }
         }

@@ -10,6 +10,9 @@ pub(crate) const P_AMB_BAR: f64 = 0.99;
 /// Ambient temperature of the IAV and SwRI simulations (25 °C), K.
 pub(crate) const T_AMB_K: f64 = 298.15;
 /// Specific gas constant of air, J/(kg K).
+/// Smallest charge ratio the BMEP solver brackets from.
+pub(crate) const CHARGE_FLOOR: f64 = 1e-4;
+
 const R_AIR: f64 = 287.05;
 /// Charge-air temperature rise after the intercooler per unit of boost ratio above 1, K.
 const CHARGE_DT_PER_BOOST_K: f64 = 25.0;
@@ -321,9 +324,26 @@ impl Model {
         target: f64,
         x_hi: f64,
     ) -> f64 {
+        let ends = (
+            self.eval(st, CHARGE_FLOOR, frac).bmep,
+            self.eval(st, x_hi, frac).bmep,
+        );
+        self.charge_for_bmep_within(st, frac, target, x_hi, ends)
+    }
+
+    /// [`Self::charge_for_bmep`] with the BMEP at the bracket's ends (`CHARGE_FLOOR` and `x_hi`)
+    /// already known: a map asks for many torques at one speed, and the ends do not change.
+    pub(crate) fn charge_for_bmep_within(
+        &self,
+        st: &SpeedTerms,
+        frac: f64,
+        target: f64,
+        x_hi: f64,
+        (bmep_lo, bmep_hi): (f64, f64),
+    ) -> f64 {
         let f = |x: f64| self.eval(st, x, frac).bmep - target;
-        let (mut a, mut b) = (1e-4, x_hi);
-        let (mut fa, mut fb) = (f(a), f(b));
+        let (mut a, mut b) = (CHARGE_FLOOR, x_hi);
+        let (mut fa, mut fb) = (bmep_lo - target, bmep_hi - target);
         if fa >= 0.0 {
             return a;
         }
