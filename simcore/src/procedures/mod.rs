@@ -62,6 +62,14 @@ impl fmt::Display for Procedure {
     }
 }
 
+/// Options that book the energy flows, with or without the time series.
+fn booked(record: bool) -> SimOptions {
+    SimOptions {
+        record_trace: record,
+        energy_balance: true,
+    }
+}
+
 /// Runs one built-in cycle hot at step `dt_s`, booking the energy flows.
 pub fn run_cycle(
     veh: &Vehicle,
@@ -69,15 +77,7 @@ pub fn run_cycle(
     dt_s: f64,
     record: bool,
 ) -> Result<(CycleResult, Option<Trace>)> {
-    run_builtin_cycle_with(
-        veh,
-        cycle,
-        dt_s,
-        &SimOptions {
-            record_trace: record,
-            energy_balance: true,
-        },
-    )
+    run_builtin_cycle_with(veh, cycle, dt_s, &booked(record))
 }
 
 /// Runs one built-in cycle hot at step `dt_s` with explicit options, on the trace resampled once
@@ -99,15 +99,7 @@ pub fn run_drive_cycle(
     dt_s: f64,
     record: bool,
 ) -> Result<(CycleResult, Option<Trace>)> {
-    run_drive_cycle_with(
-        veh,
-        cycle,
-        dt_s,
-        &SimOptions {
-            record_trace: record,
-            energy_balance: true,
-        },
-    )
+    run_drive_cycle_with(veh, cycle, dt_s, &booked(record))
 }
 
 /// Runs any drive cycle hot at step `dt_s` with explicit options (figures only, without energy

@@ -143,26 +143,11 @@ fn calibrate_breathing(
 /// the least fuel among the modes that can make the target; above every limit, the mode with the
 /// highest limit continued linearly with its slope at full load.
 fn fuel_mep_for(models: &[Model], modes: &[Mode], sts: &[SpeedTerms], target: f64) -> f64 {
-    let mut best = f64::INFINITY;
-    let mut top: Option<(Mode, Point)> = None;
-    for &mode in modes {
-        let (m, st) = (&models[mode.model], &sts[mode.model]);
-        let lim = m.charge_limit(st, mode.frac);
-        let full = m.eval(st, lim, mode.frac);
-        if target <= full.bmep {
-            let x = m.charge_for_bmep(st, mode.frac, target, lim);
-            best = best.min(m.eval(st, x, mode.frac).fuel_mep);
-        } else if top.is_none_or(|(_, p)| full.bmep > p.bmep) {
-            top = Some((mode, full));
-        }
-    }
-    let Some((mode, full)) = top.filter(|_| !best.is_finite()) else {
-        return best;
-    };
-    let (m, st) = (&models[mode.model], &sts[mode.model]);
-    let below = m.eval(st, m.charge_limit(st, mode.frac) * 0.99, mode.frac);
-    let slope = ((full.fuel_mep - below.fuel_mep) / (full.bmep - below.bmep)).max(1.0);
-    full.fuel_mep + slope * (target - full.bmep)
+    let ends: Vec<ModeEnds> = modes
+        .iter()
+        .map(|&mode| ModeEnds::of(models, sts, mode))
+        .collect();
+    fuel_mep_within(models, &ends, sts, target)
 }
 
 /// A mode's torque-independent terms at one speed (see [`Prepared::fuel_grid`]).
@@ -176,7 +161,22 @@ struct ModeEnds {
     bmep_floor: f64,
 }
 
-/// [`fuel_mep_for`] with each mode's torque-independent terms known: the same result, bit for bit.
+impl ModeEnds {
+    /// The terms of `mode` at the speed of `sts`.
+    fn of(models: &[Model], sts: &[SpeedTerms], mode: Mode) -> Self {
+        let (m, st) = (&models[mode.model], &sts[mode.model]);
+        let lim = m.charge_limit(st, mode.frac);
+        ModeEnds {
+            mode,
+            lim,
+            full: m.eval(st, lim, mode.frac),
+            bmep_floor: m.eval(st, CHARGE_FLOOR, mode.frac).bmep,
+        }
+    }
+}
+
+/// The least fuel MEP over `ends`' modes for a BMEP `target`, each mode's torque-independent terms
+/// known; above every mode's full load, the best full load continued with its slope.
 fn fuel_mep_within(models: &[Model], ends: &[ModeEnds], sts: &[SpeedTerms], target: f64) -> f64 {
     let mut best = f64::INFINITY;
     let mut top: Option<(Mode, Point)> = None;
@@ -303,16 +303,7 @@ impl Prepared {
             // full-load point and the BMEP at the solver's lower bracket.
             let ends: Vec<ModeEnds> = modes
                 .iter()
-                .map(|&mode| {
-                    let (m, st) = (&self.models[mode.model], &sts[mode.model]);
-                    let lim = m.charge_limit(st, mode.frac);
-                    ModeEnds {
-                        mode,
-                        lim,
-                        full: m.eval(st, lim, mode.frac),
-                        bmep_floor: m.eval(st, CHARGE_FLOOR, mode.frac).bmep,
-                    }
-                })
+                .map(|&mode| ModeEnds::of(&self.models, sts, mode))
                 .collect();
             for &t in torque {
                 let bmep = t * 4.0 * PI / (1e5 * self.vd);
