@@ -114,47 +114,32 @@ pub fn power_band(p: f64) -> &'static str {
     }
 }
 
-/// Every group in display order, with the test that puts a sample in it.
-type Member = fn(&Sample) -> bool;
-const GROUPS: [(&str, &str, Member); 18] = [
-    ("vehicle_type", "car", |s| s.vehicle_type == "car"),
-    ("vehicle_type", "truck", |s| s.vehicle_type == "truck"),
-    ("transmission", "automatic", |s| s.family == "automatic"),
-    ("transmission", "dct", |s| s.family == "dct"),
-    ("transmission", "cvt", |s| s.family == "cvt"),
-    ("transmission", "manual", |s| s.family == "manual"),
-    ("induction", "na", |s| !s.turbo),
-    ("induction", "turbo", |s| s.turbo),
-    ("displacement_l", "<=1.6", |s| {
-        displacement_band(s.displacement_l) == "<=1.6"
-    }),
-    ("displacement_l", "1.6-2.1", |s| {
-        displacement_band(s.displacement_l) == "1.6-2.1"
-    }),
-    ("displacement_l", "2.1-2.6", |s| {
-        displacement_band(s.displacement_l) == "2.1-2.6"
-    }),
-    ("displacement_l", "2.6-3.7", |s| {
-        displacement_band(s.displacement_l) == "2.6-3.7"
-    }),
-    ("displacement_l", "3.7-5.0", |s| {
-        displacement_band(s.displacement_l) == "3.7-5.0"
-    }),
-    ("displacement_l", ">5.0", |s| {
-        displacement_band(s.displacement_l) == ">5.0"
-    }),
-    ("hp_per_1000_lb_etw", "<50", |s| {
-        power_band(s.hp_per_1000_lb) == "<50"
-    }),
-    ("hp_per_1000_lb_etw", "50-65", |s| {
-        power_band(s.hp_per_1000_lb) == "50-65"
-    }),
-    ("hp_per_1000_lb_etw", "65-85", |s| {
-        power_band(s.hp_per_1000_lb) == "65-85"
-    }),
-    ("hp_per_1000_lb_etw", ">85", |s| {
-        power_band(s.hp_per_1000_lb) == ">85"
-    }),
+/// The value of a sample in one grouping.
+type Key = fn(&Sample) -> &str;
+
+/// Every grouping with the key that places a sample, and its values in display order.
+const GROUPS: [(&str, Key, &[&str]); 5] = [
+    ("vehicle_type", |s| &s.vehicle_type, &["car", "truck"]),
+    (
+        "transmission",
+        |s| &s.family,
+        &["automatic", "dct", "cvt", "manual"],
+    ),
+    (
+        "induction",
+        |s| if s.turbo { "turbo" } else { "na" },
+        &["na", "turbo"],
+    ),
+    (
+        "displacement_l",
+        |s| displacement_band(s.displacement_l),
+        &["<=1.6", "1.6-2.1", "2.1-2.6", "2.6-3.7", "3.7-5.0", ">5.0"],
+    ),
+    (
+        "hp_per_1000_lb_etw",
+        |s| power_band(s.hp_per_1000_lb),
+        &["<50", "50-65", "65-85", ">85"],
+    ),
 ];
 
 fn stats_of(group: &str, value: &str, members: &[&Sample]) -> GroupStats {
@@ -174,9 +159,11 @@ fn stats_of(group: &str, value: &str, members: &[&Sample]) -> GroupStats {
 pub fn summarize(samples: &[Sample]) -> Vec<GroupStats> {
     let all: Vec<&Sample> = samples.iter().collect();
     let mut out = vec![stats_of("all", "all", &all)];
-    for (group, value, member) in GROUPS {
-        let m: Vec<&Sample> = samples.iter().filter(|s| member(s)).collect();
-        out.push(stats_of(group, value, &m));
+    for (group, key, values) in GROUPS {
+        for value in values {
+            let m: Vec<&Sample> = samples.iter().filter(|s| key(s) == *value).collect();
+            out.push(stats_of(group, value, &m));
+        }
     }
     out
 }
