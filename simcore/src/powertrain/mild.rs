@@ -316,6 +316,8 @@ impl Prepared<'_> {
                     assist_max_nm: assist_max,
                     regen_max_nm: regen_max,
                     preferred_nm: num::clamp(preferred, -regen_max, assist_max),
+                    rotor_inertia_kgm2: 0.0,
+                    engine_decoupled: false,
                 }),
                 ..*env
             };
