@@ -29,18 +29,12 @@ fn midsize(trans: &str) -> Vehicle {
     build(&spec, &examples()).expect("builds")
 }
 
-fn ev_env(v: f64) -> StepEnv {
-    StepEnv {
-        crank_machine: Some(CrankMachine {
-            assist_max_nm: T_MAX_NM,
-            regen_max_nm: T_MAX_NM,
-            preferred_nm: 0.0,
-            rotor_inertia_kgm2: ROTOR_KGM2,
-            engine_decoupled: true,
-        }),
-        ..StepEnv::new(v, 0.0, DT)
-    }
-}
+const MACHINE: CrankMachine = CrankMachine {
+    assist_max_nm: T_MAX_NM,
+    regen_max_nm: T_MAX_NM,
+    preferred_nm: 0.0,
+    rotor_inertia_kgm2: ROTOR_KGM2,
+};
 
 /// The physics the step is checked against, from the vehicle's components.
 struct Expect<'a> {
@@ -132,8 +126,8 @@ fn drive(v: &Vehicle, st: &mut ConvState, v0: f64, a: f64, n: usize, tally: &mut
     let mut speed = v0;
     for i in 0..n {
         let before = *st;
-        let env = ev_env(speed);
-        let out = p.step::<true>(st, Demand::Acceleration(a), &env);
+        let env = StepEnv::new(speed, 0.0, DT);
+        let out = p.step_decoupled::<true>(st, Demand::Acceleration(a), &env, &MACHINE);
         let e = out.energy;
         let what = format!("step {i} at {speed:.4} m/s, gear {}", out.gear);
         // No fuel, no engine work, to the bit; the machine within its bounds.

@@ -305,11 +305,6 @@ impl Prepared<'_> {
         demand: Demand,
         env: &StepEnv,
     ) -> StepOut {
-        if let Some(m) = &env.crank_machine {
-            if m.engine_decoupled {
-                return self.decoupled_step::<FULL>(st, demand, env, m);
-            }
-        }
         let this = self.pt;
         let body = self.body;
         let mut out = StepOut::default();
@@ -332,9 +327,27 @@ impl Prepared<'_> {
 
         // Gear (or CVT ratio) selection.
         let w_per_ratio = v * self.fd_per_r;
-        let sel = self.select_gear(st, demand, v, dt, &mut out);
-        let (alpha, torque_factor) = (sel.alpha, sel.torque_factor);
-        let gc = &sel.gc;
+        let mut alpha = 1.0;
+        // Engine torque scale in a shift's torque hole (`None` outside shifts).
+        let mut torque_factor = None;
+        let cvt_gear;
+        let gc: &GearConst = if self.cvt {
+            st.gear = 1;
+            cvt_gear = self
+                .consts
+                .gear(this.cvt_ratio(st, v, w_per_ratio, demand, body, dt));
+            &cvt_gear
+        } else {
+            let g = self.shift_gear(
+                st,
+                demand,
+                v,
+                dt,
+                &mut out,
+                (&mut alpha, &mut torque_factor),
+            );
+            &self.gears[g]
+        };
         let k_g = gc.k_g;
         let w_kin = gc.kr * v;
 
@@ -606,70 +619,48 @@ impl Prepared<'_> {
     }
 }
 
-/// The gear (or CVT ratio) of a step, with the shift's input-speed filter weight (Eq 10; 1 outside
-/// shifts) and the engine-torque scale of its torque hole (`None` outside shifts).
-#[derive(Debug, Clone, Copy)]
-struct GearSel {
-    gc: GearConst,
-    alpha: f64,
-    torque_factor: Option<f64>,
-}
-
 impl Prepared<'_> {
-    /// Gear selection (shift maps and state machine) or the CVT's ratio control, for a step at
-    /// speed `v`; records a shift that starts in `out`.
+    /// Gear selection of a stepped box (shift maps and state machine) for a step at speed `v`:
+    /// returns the gear (its index in the gear constants), records a shift that starts in `out`,
+    /// and during a shift sets the input-speed filter weight (Eq 10; left at 1 outside shifts) and
+    /// the engine-torque scale of the torque hole (left `None` outside shifts).
     #[inline(always)]
-    fn select_gear(
+    fn shift_gear(
         &self,
         st: &mut ConvState,
         demand: Demand,
         v: f64,
         dt: f64,
         out: &mut StepOut,
-    ) -> GearSel {
+        (alpha, torque_factor): (&mut f64, &mut Option<f64>),
+    ) -> usize {
         let this = self.pt;
-        let idle = this.engine.idle_speed_radps;
         let full = matches!(demand, Demand::FullThrottle);
-        let w_per_ratio = v * self.fd_per_r;
-        let mut alpha = 1.0;
-        // Engine torque scale in a shift's torque hole (`None` outside shifts).
-        let mut torque_factor = None;
-        let gc = if self.cvt {
-            st.gear = 1;
-            self.consts
-                .gear(this.cvt_ratio(st, v, w_per_ratio, demand, self.body, dt))
-        } else {
-            let inp = ShiftInputs {
-                v,
-                pedal: if full { 1.0 } else { st.pedal },
-                w_per_ratio,
-                idle_radps: idle,
-                max_radps: this.engine.max_speed_radps,
-                shift_duration_s: this.gearbox.shift.duration_s,
-                braking: st.brake_time_s > 0.0,
-            };
-            let from = st.gear;
-            let (g, started) = this.shift.step(&mut st.shift, st.gear, &inp, dt);
-            st.gear = g;
-            if started {
-                out.shift_started = true;
-                out.upshift = g > from;
-            }
-            if let ShiftState::Shifting { elapsed_s, .. } = st.shift {
-                torque_factor = Some(this.gearbox.shift.torque_factor(elapsed_s));
-                // Eq 10: input speed low-pass filtered during shifts, but not in performance tests.
-                if !full {
-                    let tau = this.gearbox.shift.speed_filter_tau_s;
-                    alpha = dt / (tau + dt);
-                }
-            }
-            self.gears[g.clamp(1, self.n_gears)]
+        let inp = ShiftInputs {
+            v,
+            pedal: if full { 1.0 } else { st.pedal },
+            w_per_ratio: v * self.fd_per_r,
+            idle_radps: this.engine.idle_speed_radps,
+            max_radps: this.engine.max_speed_radps,
+            shift_duration_s: this.gearbox.shift.duration_s,
+            braking: st.brake_time_s > 0.0,
         };
-        GearSel {
-            gc,
-            alpha,
-            torque_factor,
+        let from = st.gear;
+        let (g, started) = this.shift.step(&mut st.shift, st.gear, &inp, dt);
+        st.gear = g;
+        if started {
+            out.shift_started = true;
+            out.upshift = g > from;
         }
+        if let ShiftState::Shifting { elapsed_s, .. } = st.shift {
+            *torque_factor = Some(this.gearbox.shift.torque_factor(elapsed_s));
+            // Eq 10: input speed low-pass filtered during shifts, but not in performance tests.
+            if !full {
+                let tau = this.gearbox.shift.speed_filter_tau_s;
+                *alpha = dt / (tau + dt);
+            }
+        }
+        g.clamp(1, self.n_gears)
     }
 }
 

@@ -317,7 +317,6 @@ impl Prepared<'_> {
                     regen_max_nm: regen_max,
                     preferred_nm: num::clamp(preferred, -regen_max, assist_max),
                     rotor_inertia_kgm2: 0.0,
-                    engine_decoupled: false,
                 }),
                 ..*env
             };

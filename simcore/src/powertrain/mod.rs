@@ -115,15 +115,9 @@ pub struct CrankMachine {
     /// limits; the engine takes the rest of the request within its own bounds.
     pub preferred_nm: f64,
     /// Inertia of the machine's rotor at crank speed (kg·m²), on the shaft when the engine is
-    /// decoupled. With the engine coupled the step does not add it: the driveline's engine-side
-    /// inertia stands for the shaft.
+    /// decoupled ([`conventional::Prepared::step_decoupled`]). With the engine coupled the step
+    /// does not add it: the driveline's engine-side inertia stands for the shaft.
     pub rotor_inertia_kgm2: f64,
-    /// The engine clutch is open and the engine stopped (a pre-transmission parallel hybrid in EV
-    /// mode): the machine alone turns the shaft upstream of the start-up device, within
-    /// [−`regen_max_nm`, `assist_max_nm`]; no fuel, no closed-throttle drag, no idle governor, no
-    /// engine inertia or mechanical accessories (see `conventional::decoupled`). `preferred_nm` is
-    /// not read.
-    pub engine_decoupled: bool,
 }
 
 impl StepEnv {

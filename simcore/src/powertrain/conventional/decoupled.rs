@@ -3,8 +3,10 @@
 //! alone turning the shaft upstream of the start-up device (torque converter or launch clutch) and
 //! driving the gearbox through it, or braking the vehicle regeneratively.
 //!
-//! The step asks of [`CrankMachine`] its torque bounds at the shaft (`assist_max_nm`,
-//! `regen_max_nm`) and its rotor inertia; the request is the driver's, turned into a gearbox-input
+//! A parallel hybrid's controller calls [`Prepared::step_decoupled`] instead of
+//! [`Prepared::step`] in EV mode (a separate entry point, so that the engine's step carries no
+//! test for it). The step asks of the [`CrankMachine`] its torque bounds at the shaft
+//! (`assist_max_nm`, `regen_max_nm`; `preferred_nm` is not read) and its rotor inertia; the request is the driver's, turned into a gearbox-input
 //! torque as in the engine's step, served by the machine within its bounds (the friction brakes take
 //! the rest of a braking request). The engine burns nothing, has no closed-throttle drag, no idle
 //! governor, and its inertia is off the shaft; the mechanical accessories, which the engine drives,
@@ -24,16 +26,17 @@
 //! source (the caller books it in the ledger with the machine's loss and the battery, as the BISG
 //! does).
 
-use super::{ConvState, Prepared};
+use super::{ConvState, GearConst, Prepared};
 use crate::num;
 use crate::powertrain::coupling::{self, Ctx, Mass};
 use crate::powertrain::{CrankMachine, Demand, StepEnv, StepOut};
 
 impl Prepared<'_> {
-    /// One step with the engine decoupled and the machine `m` alone on the shaft (module
-    /// documentation). Kept out of the engine's step, which only tests for it.
-    #[inline(never)]
-    pub(super) fn decoupled_step<const FULL: bool>(
+    /// One step with the engine clutch open, the engine stopped and the machine `m` alone on the
+    /// shaft upstream of the start-up device (see the module documentation); `env.crank_machine`
+    /// and `env.engine_extra_load_w` are not read. With `FULL` the step books its energy flows and
+    /// the brake pedal, as [`Prepared::step`] does.
+    pub fn step_decoupled<const FULL: bool>(
         &self,
         st: &mut ConvState,
         demand: Demand,
@@ -59,8 +62,26 @@ impl Prepared<'_> {
         let m_w = self.consts.m_w;
         let f_res = f_drag + f_roll + f_grade;
 
-        let sel = self.select_gear(st, demand, v, dt, &mut out);
-        let gc = &sel.gc;
+        let mut alpha = 1.0;
+        let mut torque_factor = None;
+        let cvt_gear;
+        let gc: &GearConst = if self.cvt {
+            st.gear = 1;
+            cvt_gear = self
+                .consts
+                .gear(this.cvt_ratio(st, v, v * self.fd_per_r, demand, body, dt));
+            &cvt_gear
+        } else {
+            let g = self.shift_gear(
+                st,
+                demand,
+                v,
+                dt,
+                &mut out,
+                (&mut alpha, &mut torque_factor),
+            );
+            &self.gears[g]
+        };
         let w_kin = gc.kr * v;
 
         // Inertia upstream of the start-up device (rotor, impeller), and of the rigid driveline.
@@ -98,7 +119,7 @@ impl Prepared<'_> {
         let braking = !full && t_in_req < 0.0 && v > 0.0;
         st.brake_time_s = if braking { st.brake_time_s + dt } else { 0.0 };
         let idling = v < 0.05 && !full && f_dem <= f_res.max(0.0) + 1e-9;
-        let scale = |t: f64| match sel.torque_factor {
+        let scale = |t: f64| match torque_factor {
             Some(f) if t > 0.0 => t * f,
             _ => t,
         };
@@ -189,7 +210,7 @@ impl Prepared<'_> {
                     w,
                     (t, t),
                     j_rigid,
-                    sel.alpha,
+                    alpha,
                     m_locked.inv,
                     &mut out,
                 );
