@@ -6,9 +6,9 @@
 //! A parallel hybrid's controller calls [`Prepared::step_decoupled`] instead of
 //! [`Prepared::step`] in EV mode (a separate entry point, so that the engine's step carries no
 //! test for it). The step asks of the [`CrankMachine`] its torque bounds at the shaft
-//! (`assist_max_nm`, `regen_max_nm`; `preferred_nm` is not read) and its rotor inertia; the request is the driver's, turned into a gearbox-input
-//! torque as in the engine's step, served by the machine within its bounds (the friction brakes take
-//! the rest of a braking request). The engine burns nothing, has no closed-throttle drag, no idle
+//! (`assist_max_nm`, `regen_max_nm`; `preferred_nm` is not read) and its rotor inertia; the
+//! request is the driver's, turned into a gearbox-input torque as in the engine's step, served by
+//! the machine within its bounds (the friction brakes take the rest of a braking request). The engine burns nothing, has no closed-throttle drag, no idle
 //! governor, and its inertia is off the shaft; the mechanical accessories, which the engine drives,
 //! are off too (a hybrid carries its accessories on the battery bus). [`ConvState::w_e`] holds the
 //! shaft's speed (the machine's); [`StepOut::engine_speed_radps`] is zero.
