@@ -18,6 +18,8 @@ use crate::powertrain::coupling::{self, Ctx, Mass};
 use crate::powertrain::{Body, Demand, StepEnv, StepOut};
 use crate::units::rpm_to_radps;
 
+mod decoupled;
+
 /// A conventional powertrain, built once per vehicle.
 #[derive(Debug, Clone)]
 pub struct Conventional {
@@ -336,31 +338,15 @@ impl Prepared<'_> {
                 .gear(this.cvt_ratio(st, v, w_per_ratio, demand, body, dt));
             &cvt_gear
         } else {
-            let inp = ShiftInputs {
+            let g = self.shift_gear(
+                st,
+                demand,
                 v,
-                pedal: if full { 1.0 } else { st.pedal },
-                w_per_ratio,
-                idle_radps: idle,
-                max_radps: this.engine.max_speed_radps,
-                shift_duration_s: this.gearbox.shift.duration_s,
-                braking: st.brake_time_s > 0.0,
-            };
-            let from = st.gear;
-            let (g, started) = this.shift.step(&mut st.shift, st.gear, &inp, dt);
-            st.gear = g;
-            if started {
-                out.shift_started = true;
-                out.upshift = g > from;
-            }
-            if let ShiftState::Shifting { elapsed_s, .. } = st.shift {
-                torque_factor = Some(this.gearbox.shift.torque_factor(elapsed_s));
-                // Eq 10: input speed low-pass filtered during shifts, but not in performance tests.
-                if !full {
-                    let tau = this.gearbox.shift.speed_filter_tau_s;
-                    alpha = dt / (tau + dt);
-                }
-            }
-            &self.gears[g.clamp(1, self.n_gears)]
+                dt,
+                &mut out,
+                (&mut alpha, &mut torque_factor),
+            );
+            &self.gears[g]
         };
         let k_g = gc.k_g;
         let w_kin = gc.kr * v;
@@ -630,6 +616,51 @@ impl Prepared<'_> {
         out.deac = st.deac;
         out.idling = idling;
         out
+    }
+}
+
+impl Prepared<'_> {
+    /// Gear selection of a stepped box (shift maps and state machine) for a step at speed `v`:
+    /// returns the gear (its index in the gear constants), records a shift that starts in `out`,
+    /// and during a shift sets the input-speed filter weight (Eq 10; left at 1 outside shifts) and
+    /// the engine-torque scale of the torque hole (left `None` outside shifts).
+    #[inline(always)]
+    fn shift_gear(
+        &self,
+        st: &mut ConvState,
+        demand: Demand,
+        v: f64,
+        dt: f64,
+        out: &mut StepOut,
+        (alpha, torque_factor): (&mut f64, &mut Option<f64>),
+    ) -> usize {
+        let this = self.pt;
+        let full = matches!(demand, Demand::FullThrottle);
+        let inp = ShiftInputs {
+            v,
+            pedal: if full { 1.0 } else { st.pedal },
+            w_per_ratio: v * self.fd_per_r,
+            idle_radps: this.engine.idle_speed_radps,
+            max_radps: this.engine.max_speed_radps,
+            shift_duration_s: this.gearbox.shift.duration_s,
+            braking: st.brake_time_s > 0.0,
+        };
+        let from = st.gear;
+        let (g, started) = this.shift.step(&mut st.shift, st.gear, &inp, dt);
+        st.gear = g;
+        if started {
+            out.shift_started = true;
+            out.upshift = g > from;
+        }
+        if let ShiftState::Shifting { elapsed_s, .. } = st.shift {
+            *torque_factor = Some(this.gearbox.shift.torque_factor(elapsed_s));
+            // Eq 10: input speed low-pass filtered during shifts, but not in performance tests.
+            if !full {
+                let tau = this.gearbox.shift.speed_filter_tau_s;
+                *alpha = dt / (tau + dt);
+            }
+        }
+        g.clamp(1, self.n_gears)
     }
 }
 

@@ -104,6 +104,10 @@ pub struct CrankMachine {
     /// The machine torque the controller prefers (positive assist, negative charge), within the
     /// limits; the engine takes the rest of the request within its own bounds.
     pub preferred_nm: f64,
+    /// Inertia of the machine's rotor at crank speed (kg·m²), on the shaft when the engine is
+    /// decoupled ([`conventional::Prepared::step_decoupled`]). With the engine coupled the step
+    /// does not add it: the driveline's engine-side inertia stands for the shaft.
+    pub rotor_inertia_kgm2: f64,
 }
 
 impl StepEnv {
