@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use serde_json::{json, Value};
 use simcore::cycle::{BuiltinCycle, DriveCycle};
 use simcore::procedures::{run_cycle, run_drive_cycle, run_two_cycle_traced, Procedure};
-use simcore::sim::{CycleResult, Trace};
+use simcore::sim::{CycleResult, SimOptions, Trace};
 use simcore::sizing;
 use simcore::units::{mps_to_mph, M_PER_MILE};
 use simcore::vehicle::{build, Vehicle, VehicleSpec};
@@ -186,6 +186,9 @@ pub fn simulate(a: &SimulateArgs) -> Result<String> {
                         if cs.balanced { "" } else { " (NOT balanced within 0.5 %)" }
                     );
                 }
+                if veh.powertrain.is_plug_in() {
+                    phev_lines(&mut out, &mut obj, &veh, a.step)?;
+                }
                 cycles.push(r.udds);
                 cycles.push(r.hwfet);
                 if let Some((u, h)) = two_traces {
@@ -231,6 +234,61 @@ pub fn simulate(a: &SimulateArgs) -> Result<String> {
         return Ok(format!("{}\n", serde_json::to_string_pretty(&obj)?));
     }
     Ok(out)
+}
+
+/// The plug-in test's lines and JSON (report "Plug-In HEVs": charge-depleting from a full charge,
+/// utility-factor weighted with the charge-sustaining figures).
+fn phev_lines(out: &mut String, obj: &mut Value, veh: &Vehicle, step: f64) -> Result<()> {
+    let p = simcore::procedures::phev_test::run_phev_test(veh, step, &SimOptions::default())?;
+    let (_, density) = veh.powertrain.fuel_properties();
+    let (c, h, m) = p.fuel_gal_per_100mi(density);
+    let wh = simcore::procedures::phev::j_per_m_to_wh_per_mi;
+    let mi = |m: f64| m / simcore::units::M_PER_MILE;
+    let _ = writeln!(
+        out,
+        "charge-depleting (UF-weighted, SAE J2841 fleet city/highway): city {:.2} mpg + {:.1} Wh/mi (wall {:.1}), highway {:.2} mpg + {:.1} Wh/mi (wall {:.1}), combined {:.2} mpg + {:.1} Wh/mi (wall {:.1})",
+        100.0 / c,
+        wh(p.city.part.electricity_dc_j_per_m),
+        wh(p.city.part.electricity_ac_j_per_m),
+        100.0 / h,
+        wh(p.highway.part.electricity_dc_j_per_m),
+        wh(p.highway.part.electricity_ac_j_per_m),
+        100.0 / m,
+        wh(p.combined.electricity_dc_j_per_m),
+        wh(p.combined.electricity_ac_j_per_m),
+    );
+    let _ = writeln!(
+        out,
+        "  CD range: UDDS {:.1} mi ({} cycles, SOC {:.3} -> {:.3}, AER {:.1} mi, UF {:.3}), HWFET {:.1} mi ({} cycles, AER {:.1} mi, UF {:.3})",
+        p.city.part.range.r_cdc_mi(),
+        p.city.cycles.len(),
+        p.city.soc.0,
+        p.city.soc.1,
+        mi(p.city.aer_m),
+        p.city.part.uf_cd,
+        p.highway.part.range.r_cdc_mi(),
+        p.highway.cycles.len(),
+        mi(p.highway.aer_m),
+        p.highway.part.uf_cd,
+    );
+    obj["charge_depleting"] = json!({
+        "fuel_gal_per_100mi": { "city": c, "highway": h, "combined": m },
+        "battery_wh_per_mi": {
+            "city": wh(p.city.part.electricity_dc_j_per_m),
+            "highway": wh(p.highway.part.electricity_dc_j_per_m),
+            "combined": wh(p.combined.electricity_dc_j_per_m),
+        },
+        "wall_wh_per_mi": {
+            "city": wh(p.city.part.electricity_ac_j_per_m),
+            "highway": wh(p.highway.part.electricity_ac_j_per_m),
+            "combined": wh(p.combined.electricity_ac_j_per_m),
+        },
+        "aer_mi": { "city": mi(p.city.aer_m), "highway": mi(p.highway.aer_m) },
+        "utility_factor": { "city": p.city.part.uf_cd, "highway": p.highway.part.uf_cd },
+        "cd_cycles": { "udds": p.city.cycles.len(), "hwfet": p.highway.cycles.len() },
+        "cd_range_mi": { "udds": p.city.part.range.r_cdc_mi(), "hwfet": p.highway.part.range.r_cdc_mi() },
+    });
+    Ok(())
 }
 
 /// `cafesim size`: returns the text to print.

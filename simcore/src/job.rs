@@ -331,6 +331,13 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
             sized.set(Knob::BatteryMassKg, m.battery.mass_kg());
             sized.set(Knob::BatteryCostUsd, m.battery.cost_usd());
         }
+        crate::powertrain::Powertrain::Parallel(p) => {
+            sized.set(Knob::MotorPowerKw, p.machine.peak_power_w / 1000.0);
+            sized.set(Knob::BatteryEnergyKwh, p.battery.total_energy_j() / 3.6e6);
+            sized.set(Knob::BatteryPowerKw, p.battery_power_w / 1000.0);
+            sized.set(Knob::BatteryMassKg, p.battery.mass_kg());
+            sized.set(Knob::BatteryCostUsd, p.battery.cost_usd());
+        }
         crate::powertrain::Powertrain::Conventional(_) => {}
     }
     let has_battery = !matches!(
@@ -355,7 +362,19 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
     for p in &job.procedures {
         match p {
             Procedure::Epa2Cycle => {
-                let t = run_two_cycle_with(&veh, job.step_s, &SimOptions::default())?.0;
+                let phev = if veh.powertrain.is_plug_in() {
+                    Some(crate::procedures::phev_test::run_phev_test(
+                        &veh,
+                        job.step_s,
+                        &SimOptions::default(),
+                    )?)
+                } else {
+                    None
+                };
+                let t = match &phev {
+                    Some(p) => p.cs.clone(),
+                    None => run_two_cycle_with(&veh, job.step_s, &SimOptions::default())?.0,
+                };
                 let kind = if t.charge_sustaining.is_some() {
                     RecordKind::ChargeSustaining
                 } else {
@@ -388,6 +407,10 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
                         rec.soc_end = Some(cs.udds_soc.1);
                     }
                 }
+                if let Some(p) = &phev {
+                    r.procedures
+                        .push(charge_depleting_record(p, &veh, veh.co2_per_kg_fuel));
+                }
                 r.cycles.push(CycleStats::of(&t.udds));
                 r.cycles.push(CycleStats::of(&t.hwfet));
                 r.trace_miss_s += t.udds.trace_miss_s + t.hwfet.trace_miss_s;
@@ -411,6 +434,50 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
         }
     }
     Ok(r)
+}
+
+/// The charge-depleting record of a PHEV test: utility-factor weighted fuel and electricity (Eq
+/// 17-18), the SOC over the city part's CD cycles, the all-electric range and the utility factor
+/// of the CD range, each combined 55/45.
+fn charge_depleting_record(
+    p: &crate::procedures::phev_test::PhevTest,
+    veh: &crate::vehicle::Vehicle,
+    co2_per_kg: f64,
+) -> ProcedureRecord {
+    let (_, density) = veh.powertrain.fuel_properties();
+    let (c, h, m) = p.fuel_gal_per_100mi(density);
+    let kg_mi = |kg_per_m: f64| kg_per_m * crate::units::M_PER_MILE;
+    let co2 = |kg_per_m: f64| kg_mi(kg_per_m) * co2_per_kg * 1000.0;
+    let wh = crate::procedures::phev::j_per_m_to_wh_per_mi;
+    let mut rec = ProcedureRecord::fuel_only(
+        RecordKind::ChargeDepleting,
+        Split::of(c, h, m),
+        Split::of(100.0 / c, 100.0 / h, 100.0 / m),
+        Split::of(
+            co2(p.city.part.fuel_kg_per_m),
+            co2(p.highway.part.fuel_kg_per_m),
+            co2(p.combined.fuel_kg_per_m),
+        ),
+    );
+    rec.battery_wh_per_mi = Split::of(
+        wh(p.city.part.electricity_dc_j_per_m),
+        wh(p.highway.part.electricity_dc_j_per_m),
+        wh(p.combined.electricity_dc_j_per_m),
+    );
+    rec.wall_wh_per_mi = Split::of(
+        wh(p.city.part.electricity_ac_j_per_m),
+        wh(p.highway.part.electricity_ac_j_per_m),
+        wh(p.combined.electricity_ac_j_per_m),
+    );
+    rec.soc_start = Some(p.city.soc.0);
+    rec.soc_end = Some(p.city.soc.1);
+    rec.aer_mi = Some(
+        (crate::procedures::phev::CITY_WEIGHT * p.city.aer_m
+            + crate::procedures::phev::HIGHWAY_WEIGHT * p.highway.aer_m)
+            / crate::units::M_PER_MILE,
+    );
+    rec.utility_factor = Some(p.utility_factor());
+    rec
 }
 
 #[cfg(test)]

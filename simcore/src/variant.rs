@@ -21,13 +21,19 @@ use crate::error::{Error, Result};
 pub const DIMS: usize = 8;
 
 /// The powertrains a variant may name (the `powertrain` segment).
-pub const POWERTRAINS: [&str; 3] = ["conv", "micro", "bisg"];
+pub const POWERTRAINS: [&str; 6] = [
+    "conv",
+    "micro",
+    "bisg",
+    "par_hev",
+    "par_phev20",
+    "par_phev50",
+];
 
 /// The powertrain whose sized reference a powertrain's variants inherit from, when it is not
 /// their own (report "Inheritance", Conventional Powertrain: "the micro-hybrid and mild hybrid
 /// powertrains inherit from conventional vehicles"): `conv` for `micro` and `bisg`; `None` for a
-/// powertrain
-/// whose references are its own.
+/// powertrain whose references are its own (the parallel hybrids and plug-ins, Figures 224-227).
 pub fn inherits_from_powertrain(powertrain: &str) -> Option<&'static str> {
     match powertrain {
         "micro" | "bisg" => Some("conv"),
@@ -36,9 +42,16 @@ pub fn inherits_from_powertrain(powertrain: &str) -> Option<&'static str> {
 }
 
 /// Whether a powertrain's two-cycle procedure is charge-sustaining (report "Hybrid EVs": the cycles
-/// are repeated until the SOC balances, for mild BISG, split, parallel and fuel-cell HEVs).
+/// are repeated until the SOC balances, for mild BISG, split, parallel and fuel-cell HEVs; a
+/// plug-in's charge-sustaining test is the same).
 pub fn is_charge_sustaining(powertrain: &str) -> bool {
-    matches!(powertrain, "bisg")
+    matches!(powertrain, "bisg" | "par_hev") || is_plug_in(powertrain)
+}
+
+/// Whether a powertrain is a plug-in hybrid (report "Plug-In HEVs": charge-depleting cycles from a
+/// full charge, then charge-sustaining, weighted by the utility factor).
+pub fn is_plug_in(powertrain: &str) -> bool {
+    matches!(powertrain, "par_phev20" | "par_phev50")
 }
 
 /// The technology dimensions, in key order.

@@ -30,17 +30,14 @@ use crate::components::battery::{Battery, BatteryState};
 use crate::components::electric_machine::{ElectricMachine, EmHeatState};
 use crate::num;
 use crate::powertrain::conventional::{self, ConvState, Conventional};
+use crate::powertrain::electric_drive::Drive;
 use crate::powertrain::stop_start::{
     book_crank, book_spin_down, restarted, CrankEnergy, StopStart,
 };
-use crate::powertrain::{Body, CrankMachine, Demand, StepEnv, StepOut};
+use crate::powertrain::{Body, CrankMachine, Demand, EnergyLedger, StepEnv, StepOut};
 
 /// The machine's charge-sustaining power at full scale, as a share of its peak power.
 pub const CS_POWER_FRACTION: f64 = 0.3;
-
-/// Share of the battery's power limits the controller plans with, so that the step (whose
-/// machine speed moves within it) stays inside them.
-const LIMIT_MARGIN: f64 = 0.98;
 
 /// A BISG mild hybrid, built once per vehicle.
 #[derive(Debug, Clone)]
@@ -236,19 +233,30 @@ impl Prepared<'_> {
         st.engine_on = true;
         let c = pt.crank;
         // The crank draws its energy over its own duration, before the step.
-        let b = pt
-            .battery
-            .step(&mut st.battery, c.electrical_j / c.duration_s, c.duration_s);
-        let mut out = self.running::<FULL>(st, demand, env, b.net_energy_j);
+        let mut crank = EnergyLedger::default();
+        let (net, terminal) =
+            self.drive()
+                .draw::<FULL>(&mut st.battery, c.electrical_j, c.duration_s, &mut crank);
+        let mut out = self.running::<FULL>(st, demand, env, net);
         if FULL {
             let e = &mut out.energy;
-            let terminal = b.terminal_power_w * c.duration_s;
-            e.battery_internal_j += b.net_energy_j;
-            e.battery_terminal_j += terminal;
-            e.battery_loss_j += b.loss_power_w * c.duration_s;
+            e.battery_internal_j += crank.battery_internal_j;
+            e.battery_terminal_j += crank.battery_terminal_j;
+            e.battery_loss_j += crank.battery_loss_j;
             book_crank(e, &c, terminal);
         }
         out
+    }
+
+    /// The belt machine and the 48 V bus.
+    #[inline(always)]
+    fn drive(&self) -> Drive<'_> {
+        Drive {
+            machine: &self.pt.machine,
+            ratio: self.pt.belt_ratio,
+            battery: &self.pt.battery,
+            accessory_w: self.body.accessories.power_w,
+        }
     }
 
     /// The engine running with the belt machine: its limits from the machine and the battery, its
@@ -263,48 +271,19 @@ impl Prepared<'_> {
         battery_before_j: f64,
     ) -> StepOut {
         let pt = self.pt;
-        let m = &*pt.machine;
-        let k = pt.belt_ratio;
-        let p_acc = self.body.accessories.power_w;
+        let drive = self.drive();
+        let p_acc = drive.accessory_w;
         let w_e = st.conv.w_e;
-        let w_m = w_e * k;
-        let heat = st.heat.heat_index();
-        // What the battery can give the machine (beyond the accessories) and take from it.
-        let (max_dis, max_chg) = (
-            pt.battery.max_discharge_power_w(&st.battery),
-            pt.battery.max_charge_power_w(&st.battery),
-        );
-        let p_dis = LIMIT_MARGIN * max_dis - p_acc;
-        let p_chg = LIMIT_MARGIN * max_chg + p_acc;
-        let (assist_max, regen_max) = if w_m > 1.0 {
-            let assist = if p_dis > 0.0 {
-                power_limited_torque(m, w_m, m.max_motor_torque_nm(w_m, heat), p_dis)
-            } else {
-                0.0
-            };
-            let regen = if p_chg > 0.0 {
-                -power_limited_torque(m, w_m, -m.max_regen_torque_nm(w_m, heat), -p_chg)
-            } else {
-                0.0
-            };
-            (num::max(assist, 0.0) * k, num::max(regen, 0.0) * k)
-        } else {
-            (0.0, 0.0)
-        };
+        let lim = drive.limits(w_e, &st.battery, st.heat.heat_index());
         // Charge-sustaining: preferred machine power proportional to the SOC's distance from the
         // target, full scale a quarter-window away.
         let (lo, hi) = pt.battery.soc_window();
         let x = ((st.battery.soc - pt.soc_target()) / (0.25 * (hi - lo))).clamp(-1.0, 1.0);
-        let p_pref = x * CS_POWER_FRACTION * m.peak_power_w;
+        let p_pref = x * CS_POWER_FRACTION * pt.machine.peak_power_w;
         let preferred = if w_e > 1.0 { p_pref / w_e } else { 0.0 };
-        // The machine's speed moves within the step (a shift, an acceleration), so its electrical
-        // power can leave the battery's limits planned at the start speed; then the step is run
-        // again with the machine's limit cut in proportion (the brakes or the engine take the
-        // rest), at most a few times.
         let before = st.conv;
-        let (mut assist_max, mut regen_max) = (assist_max, regen_max);
-        let mut tries = 0;
-        let (mut out, t_m, w_m_mid, p_m) = loop {
+        let conv = &mut st.conv;
+        let served = drive.serve(w_e, lim, |assist_max, regen_max| {
             let env_m = StepEnv {
                 // The accessories are on the bus: the engine carries none of them.
                 engine_extra_load_w: -p_acc,
@@ -316,66 +295,19 @@ impl Prepared<'_> {
                 }),
                 ..*env
             };
-            st.conv = before;
-            let out = self.conv.step::<FULL>(&mut st.conv, demand, &env_m);
-            // The machine's electrical power over the step, at its mean speed.
-            let t_m = out.machine_torque_nm / k;
-            let w_m_mid = 0.5 * (w_e + out.engine_speed_radps) * k;
-            let p_m = if t_m != 0.0 {
-                m.electrical_power_w(w_m_mid, t_m)
-            } else {
-                0.0
-            };
-            let p = p_m + p_acc;
-            tries += 1;
-            if tries == 4 || p_m == 0.0 || (p <= max_dis && -p <= max_chg) {
-                break (out, t_m, w_m_mid, p_m);
-            }
-            if p > max_dis {
-                assist_max *= num::max((max_dis - p_acc) / p_m, 0.0) * LIMIT_MARGIN;
-            } else {
-                regen_max *= num::max((max_chg + p_acc) / -p_m, 0.0) * LIMIT_MARGIN;
-            }
-        };
-        if out.v_next > 0.0 {
+            *conv = before;
+            let out = self.conv.step::<FULL>(conv, demand, &env_m);
+            (out, out.engine_speed_radps)
+        });
+        if served.out.v_next > 0.0 {
             st.moved = true;
         }
-        st.heat = m.update_heat(st.heat, w_m_mid, t_m, env.dt);
-        let b = pt.battery.step(&mut st.battery, p_m + p_acc, env.dt);
-        out.battery_j = battery_before_j + b.net_energy_j;
-        if FULL {
-            let e = &mut out.energy;
-            e.machine_work_j += out.machine_work_j;
-            e.machine_loss_j += p_m * env.dt - out.machine_work_j;
-            e.electrical_accessory_j += p_acc * env.dt;
-            e.battery_internal_j += b.net_energy_j;
-            e.battery_terminal_j += b.terminal_power_w * env.dt;
-            e.battery_loss_j += b.loss_power_w * env.dt;
-        }
-        out
-    }
-}
-
-/// The machine torque of sign and at most the magnitude of `t_max` whose electrical power at speed
-/// `w` is about `p_limit` (same sign): `t_max` itself when its power is within the limit; else the
-/// torque of the power at the mechanical power `p_limit`, corrected once by the loss there (two
-/// look-ups instead of a search; a step whose machine still passes the battery's limit is run
-/// again with a smaller one, see `running`).
-#[inline(always)]
-fn power_limited_torque(m: &ElectricMachine, w: f64, t_max: f64, p_limit: f64) -> f64 {
-    let p = m.electrical_power_w(w, t_max);
-    if p.abs() <= p_limit.abs() {
-        return t_max;
-    }
-    let t1 = p_limit / w;
-    let p1 = m.electrical_power_w(w, t1);
-    if p1 * p_limit <= 0.0 {
-        return t1;
-    }
-    let t2 = t1 * p_limit / p1;
-    if t2.abs() < t_max.abs() {
-        t2
-    } else {
-        t_max
+        drive.book::<FULL>(
+            served,
+            &mut st.battery,
+            &mut st.heat,
+            env.dt,
+            battery_before_j,
+        )
     }
 }

@@ -1,14 +1,16 @@
 //! Powertrains: one enum member per architecture, each with its own vehicle-level controller,
-//! sharing the step interface below and reporting an [`EnergyLedger`]: the conventional powertrain
-//! and the micro-HEV (its driveline with 12 V stop-start). The report's other electrified
-//! powertrains (mild, split and parallel hybrids and plug-ins, E-REV, fuel cell, BEV) come as
-//! members of their own.
+//! sharing the step interface below and reporting an [`EnergyLedger`]: the conventional powertrain,
+//! the micro-HEV (its driveline with 12 V stop-start), the BISG mild hybrid and the parallel hybrid
+//! and plug-in hybrid. The report's other electrified powertrains (split hybrids and plug-ins,
+//! E-REV, fuel cell, BEV) come as members of their own.
 
 pub mod conventional;
 mod coupling;
+pub mod electric_drive;
 pub mod ledger;
 pub mod micro;
 pub mod mild;
+pub mod parallel;
 pub mod stop_start;
 
 use crate::components::accessories::Accessories;
@@ -19,6 +21,7 @@ pub use conventional::{ConvState, Conventional};
 pub use ledger::EnergyLedger;
 pub use micro::{Micro, MicroState};
 pub use mild::{MildBisg, MildState};
+pub use parallel::{Parallel, ParallelState};
 
 /// The powertrain of a vehicle.
 #[derive(Debug, Clone)]
@@ -29,6 +32,8 @@ pub enum Powertrain {
     Micro(Box<Micro>),
     /// A conventional driveline with a 48 V belt starter generator.
     MildBisg(Box<MildBisg>),
+    /// A pre-transmission parallel hybrid or plug-in hybrid.
+    Parallel(Box<Parallel>),
 }
 
 /// Powertrain state carried between steps (one member per powertrain).
@@ -40,6 +45,8 @@ pub enum PowertrainState {
     Micro(MicroState),
     /// State of a BISG mild hybrid.
     MildBisg(MildState),
+    /// State of a parallel hybrid.
+    Parallel(ParallelState),
 }
 
 impl PowertrainState {
@@ -47,6 +54,7 @@ impl PowertrainState {
     pub fn soc(&self) -> Option<f64> {
         match self {
             PowertrainState::MildBisg(s) => Some(s.battery.soc),
+            PowertrainState::Parallel(s) => Some(s.battery.soc),
             _ => None,
         }
     }
@@ -180,6 +188,8 @@ pub enum Prepared<'a> {
     Micro(micro::Prepared<'a>),
     /// A BISG mild hybrid.
     MildBisg(mild::Prepared<'a>),
+    /// A parallel hybrid.
+    Parallel(parallel::Prepared<'a>),
 }
 
 impl Prepared<'_> {
@@ -199,6 +209,7 @@ impl Prepared<'_> {
             }
             (Prepared::Micro(p), PowertrainState::Micro(s)) => p.step::<FULL>(s, demand, env),
             (Prepared::MildBisg(p), PowertrainState::MildBisg(s)) => p.step::<FULL>(s, demand, env),
+            (Prepared::Parallel(p), PowertrainState::Parallel(s)) => p.step::<FULL>(s, demand, env),
             _ => mismatched_state(),
         }
     }
@@ -211,6 +222,7 @@ impl Powertrain {
             Powertrain::Conventional(c) => PowertrainState::Conventional(c.initial_state()),
             Powertrain::Micro(m) => PowertrainState::Micro(m.initial_state()),
             Powertrain::MildBisg(m) => PowertrainState::MildBisg(m.initial_state(None)),
+            Powertrain::Parallel(p) => PowertrainState::Parallel(p.initial_state(None)),
         }
     }
 
@@ -220,6 +232,7 @@ impl Powertrain {
             Powertrain::Conventional(c) => PowertrainState::Conventional(c.state_at_speed(body, v)),
             Powertrain::Micro(m) => PowertrainState::Micro(m.state_at_speed(body, v)),
             Powertrain::MildBisg(m) => PowertrainState::MildBisg(m.state_at_speed(body, v)),
+            Powertrain::Parallel(p) => PowertrainState::Parallel(p.state_at_speed(body, v)),
         }
     }
 
@@ -229,6 +242,7 @@ impl Powertrain {
             Powertrain::Conventional(c) => Prepared::Conventional(c.prepare(body)),
             Powertrain::Micro(m) => Prepared::Micro(m.prepare(body)),
             Powertrain::MildBisg(m) => Prepared::MildBisg(m.prepare(body)),
+            Powertrain::Parallel(p) => Prepared::Parallel(p.prepare(body)),
         }
     }
 
@@ -239,6 +253,7 @@ impl Powertrain {
             Powertrain::Conventional(c) => Some(c),
             Powertrain::Micro(m) => Some(&m.conv),
             Powertrain::MildBisg(m) => Some(&m.conv),
+            Powertrain::Parallel(p) => Some(&p.conv),
         }
     }
 
@@ -248,6 +263,8 @@ impl Powertrain {
             Powertrain::Conventional(_) => "conventional",
             Powertrain::Micro(_) => "micro",
             Powertrain::MildBisg(_) => "bisg",
+            Powertrain::Parallel(p) if p.plug_in => "parallel_phev",
+            Powertrain::Parallel(_) => "parallel_hev",
         }
     }
 
@@ -256,6 +273,7 @@ impl Powertrain {
     pub fn initial_state_at_soc(&self, soc: f64) -> PowertrainState {
         match self {
             Powertrain::MildBisg(m) => PowertrainState::MildBisg(m.initial_state(Some(soc))),
+            Powertrain::Parallel(p) => PowertrainState::Parallel(p.initial_state(Some(soc))),
             _ => self.initial_state(),
         }
     }
@@ -264,8 +282,14 @@ impl Powertrain {
     pub fn soc_window_and_target(&self) -> Option<((f64, f64), f64)> {
         match self {
             Powertrain::MildBisg(m) => Some((m.battery.soc_window(), m.soc_target())),
+            Powertrain::Parallel(p) => Some((p.battery.soc_window(), p.soc_target())),
             _ => None,
         }
+    }
+
+    /// Whether the powertrain is a plug-in hybrid (charged from the wall; the PHEV test).
+    pub fn is_plug_in(&self) -> bool {
+        matches!(self, Powertrain::Parallel(p) if p.plug_in)
     }
 
     /// Fuel lower heating value (J/kg) and density (kg/m³).
@@ -353,6 +377,25 @@ impl StepModel for mild::Prepared<'_> {
         a.same_bits(b)
     }
     fn soc(st: &MildState) -> Option<f64> {
+        Some(st.battery.soc)
+    }
+}
+
+impl StepModel for parallel::Prepared<'_> {
+    type State = ParallelState;
+    #[inline(always)]
+    fn step_model<const FULL: bool>(
+        &self,
+        st: &mut ParallelState,
+        demand: Demand,
+        env: &StepEnv,
+    ) -> StepOut {
+        self.step::<FULL>(st, demand, env)
+    }
+    fn same_bits(a: &ParallelState, b: &ParallelState) -> bool {
+        a.same_bits(b)
+    }
+    fn soc(st: &ParallelState) -> Option<f64> {
         Some(st.battery.soc)
     }
 }

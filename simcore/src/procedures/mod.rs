@@ -7,6 +7,7 @@ pub mod epa_two_cycle;
 pub mod hev;
 pub mod performance;
 pub mod phev;
+pub mod phev_test;
 pub mod utility_factor;
 
 use std::fmt;

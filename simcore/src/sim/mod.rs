@@ -77,6 +77,9 @@ fn run<const FULL: bool>(
         (Prepared::MildBisg(p), PowertrainState::MildBisg(s)) => {
             run_loop::<FULL, _>(veh, &p, s, cyc, opts)
         }
+        (Prepared::Parallel(p), PowertrainState::Parallel(s)) => {
+            run_loop::<FULL, _>(veh, &p, s, cyc, opts)
+        }
         _ => unreachable!("a powertrain's initial state is its own kind"),
     }
 }

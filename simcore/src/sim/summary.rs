@@ -80,6 +80,9 @@ pub struct CycleResult {
     pub idle_s: f64,
     /// Time with the engine stopped by stop-start (s).
     pub engine_off_s: f64,
+    /// Distance driven before the engine first ran (m): 0 for an engine running from the start,
+    /// `None` when it never ran (a plug-in's electric driving; the all-electric range).
+    pub engine_first_on_m: Option<f64>,
     /// Time outside the ±2 mph band of the trace (s).
     pub trace_miss_s: f64,
     /// Distance driven while outside the band (m).
@@ -109,6 +112,10 @@ pub struct Accumulator {
     pub(crate) deac_s: f64,
     pub(crate) idle_s: f64,
     pub(crate) engine_off_s: f64,
+    /// Distance driven before the step in which the engine first ran (m).
+    pub(crate) engine_first_on_m: Option<f64>,
+    /// Distance driven so far (m).
+    pub(crate) driven_m: f64,
     pub(crate) miss_s: f64,
     pub(crate) miss_m: f64,
     pub(crate) max_err: f64,
@@ -135,6 +142,8 @@ impl Accumulator {
             deac_s: 0.0,
             idle_s: 0.0,
             engine_off_s: 0.0,
+            engine_first_on_m: None,
+            driven_m: 0.0,
             miss_s: 0.0,
             miss_m: 0.0,
             max_err: 0.0,
@@ -208,7 +217,10 @@ impl Accumulator {
         }
         if o.engine_off {
             self.engine_off_s += dt;
+        } else if self.engine_first_on_m.is_none() {
+            self.engine_first_on_m = Some(self.driven_m);
         }
+        self.driven_m += d;
         let err = (o.v_next - trace_v_next).abs();
         if err > self.max_err {
             self.max_err = err;
@@ -297,6 +309,7 @@ impl Accumulator {
             deac_s: self.deac_s,
             idle_s: self.idle_s,
             engine_off_s: self.engine_off_s,
+            engine_first_on_m: self.engine_first_on_m,
             trace_miss_s: self.miss_s,
             trace_miss_distance_m: self.miss_m,
             max_speed_error_mps: self.max_err,

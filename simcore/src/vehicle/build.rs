@@ -13,6 +13,7 @@
 
 use std::path::Path;
 
+use super::powertrain_spec::{parallel_machine_context, parallel_machine_params, ParallelSpec};
 use super::spec::{PowertrainSpec, VehicleSpec};
 use super::{MassBreakdown, Targets, Vehicle};
 use crate::catalog::accessory_loads::electrified_accessory_load_w;
@@ -35,7 +36,7 @@ use crate::control::driver::Driver;
 use crate::control::shift_controller::{ShiftController, ShiftControllerParams};
 use crate::control::shift_map::{coastdown_light_load_w, Driveline};
 use crate::error::{Error, Result};
-use crate::powertrain::{Body, Conventional, Micro, MildBisg, Powertrain};
+use crate::powertrain::{Body, Conventional, Micro, MildBisg, Parallel, Powertrain};
 use crate::procedures::cold_start::ColdStartRule;
 use crate::units::{mph_to_mps, KG_PER_LB};
 
@@ -280,8 +281,18 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
         }
         _ => None,
     };
-    let battery_kg =
-        micro_battery.map_or(0.0, |b| b.0) + bisg.as_ref().map_or(0.0, |b| b.0.mass_kg());
+    // A parallel hybrid's machine (Table 68's EM2 at its sized power, Table 69) and its BatPaC
+    // pack: full HEV (Tables 17, 26-27), PHEV20 or PHEV50 (Tables 18-19, 28-31).
+    let parallel = match &spec.powertrain {
+        PowertrainSpec::ParallelHev(p) => Some(parallel_parts(p, false, class.as_ref())?),
+        PowertrainSpec::ParallelPhev(p) => Some(parallel_parts(p, true, class.as_ref())?),
+        _ => None,
+    };
+    let battery_kg = micro_battery.map_or(0.0, |b| b.0)
+        + bisg.as_ref().map_or(0.0, |b| b.0.mass_kg())
+        + parallel
+            .as_ref()
+            .map_or(0.0, |p| p.battery.mass_kg() + p.machine.mass_kg);
     let curb_kg = glider_kg + engine_kg + gearbox_kg + tc_kg + fd_kg + battery_kg;
     let r = &spec.road_load;
     let (road_load, test_kg) = if let (Some(a), Some(bb), Some(c), Some(etw)) =
@@ -338,9 +349,12 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
     let electrified = match spec.powertrain {
         PowertrainSpec::Micro(_) => Some(ElectrifiedPowertrain::Micro),
         PowertrainSpec::Bisg(_) => Some(ElectrifiedPowertrain::MildBisg),
+        PowertrainSpec::ParallelHev(_) => Some(ElectrifiedPowertrain::ParallelHev),
+        PowertrainSpec::ParallelPhev(_) => Some(ElectrifiedPowertrain::ParallelPhev),
         PowertrainSpec::Conventional(_) => None,
     };
-    // Table 71: the HEV column for micro and mild hybrids, the conventional column otherwise.
+    // Table 71: the HEV column for micro, mild and parallel hybrids, the PHEV column for plug-ins,
+    // the conventional column otherwise.
     let class_accessory_w = match (&class, electrified) {
         (Some(c), Some(p)) => Some(electrified_accessory_load_w(c.class, c.performance, p)?),
         (Some(c), None) => Some(c.accessory_conventional_w),
@@ -446,6 +460,16 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
             accessories,
         },
         powertrain: match (micro_battery, bisg) {
+            _ if parallel.is_some() => {
+                let p = parallel.expect("checked");
+                Powertrain::Parallel(Box::new(Parallel::new(
+                    conv,
+                    p.machine,
+                    p.battery,
+                    p.battery_power_w,
+                    p.plug_in,
+                )?))
+            }
             (Some((kg, usd)), _) => {
                 let starter = ElectricMachine::from_catalog(
                     Fleet::LightDuty,
@@ -474,5 +498,63 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
             gvwr_kg: gvwr_kg(curb_kg),
         },
         targets,
+    })
+}
+
+/// A parallel hybrid's machine and battery, built from its file.
+struct ParallelParts {
+    machine: std::sync::Arc<ElectricMachine>,
+    battery: Battery,
+    battery_power_w: f64,
+    plug_in: bool,
+}
+
+/// The machine and the BatPaC pack of a parallel hybrid (its class's group; the midsize's without
+/// a class), the look-up's mass and cost replaced by the file's where it gives them.
+fn parallel_parts(
+    p: &ParallelSpec,
+    plug_in: bool,
+    class: Option<&ClassData>,
+) -> Result<ParallelParts> {
+    let d = p.defaults();
+    let machine = ElectricMachine::from_params(
+        &parallel_machine_params(p, plug_in, d.motor_power_kw)?,
+        Some(parallel_machine_context(plug_in)),
+    )?;
+    let (battery, battery_power_w) = match &p.battery {
+        Some(b) => {
+            let battery = Battery::new(b.clone())?;
+            let (lo, hi) = battery.soc_window();
+            let mid = crate::components::battery::BatteryState::at_rest(0.5 * (lo + hi));
+            let power = battery.max_discharge_power_w(&mid);
+            (battery, power)
+        }
+        None => {
+            let design = match p.aer_mi {
+                None => PackDesign::FullHev,
+                Some(20) => PackDesign::Phev20,
+                Some(_) => PackDesign::Phev50,
+            };
+            let group = ClassGroup::of_class(class.map_or(VehicleClass::Midsize, |c| c.class));
+            let mut params = crate::components::battery::BatteryParams::from_catalog(
+                design,
+                group,
+                d.battery_energy_kwh * 3.6e6,
+                d.battery_power_kw * 1000.0,
+            )?;
+            if let Some(kg) = p.battery_mass_kg {
+                params.mass_kg = kg;
+            }
+            if let Some(usd) = p.battery_cost_usd {
+                params.cost_usd = usd;
+            }
+            (Battery::new(params)?, d.battery_power_kw * 1000.0)
+        }
+    };
+    Ok(ParallelParts {
+        machine,
+        battery,
+        battery_power_w,
+        plug_in,
     })
 }

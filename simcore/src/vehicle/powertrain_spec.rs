@@ -38,6 +38,100 @@ pub enum PowertrainSpec {
     /// A conventional powertrain with a 48 V belt starter generator: the same components, and
     /// the belt machine and the 48 V battery (by default the catalog's: Tables 16, 25, 68-70).
     Bisg(Box<BisgSpec>),
+    /// A pre-transmission parallel hybrid: the conventional components, one machine between the
+    /// engine clutch and the start-up device, a full-HEV battery (report "Parallel HEV"; Tables
+    /// 17, 26-27, 68-69).
+    ParallelHev(Box<ParallelSpec>),
+    /// A parallel plug-in hybrid, PHEV20 or PHEV50 (`aer_mi`; Tables 18-19, 28-31).
+    ParallelPhev(Box<ParallelSpec>),
+}
+
+/// The components of a parallel hybrid or plug-in hybrid. The machine and the battery are the
+/// catalog's at the sized values (`motor_power_kw`, `battery_energy_kwh`, `battery_power_kw`, by
+/// default [`ParallelSpec::defaults`]), or given in full (`[powertrain.machine]`,
+/// `[powertrain.battery]`).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParallelSpec {
+    /// Engine.
+    pub engine: EngineSpec,
+    /// Transmission and final drive.
+    pub transmission: TransmissionSpec,
+    /// A plug-in's all-electric range design (mi): 20 or 50.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aer_mi: Option<u32>,
+    /// Machine peak power (kW).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_power_kw: Option<f64>,
+    /// Battery total energy (kWh).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub battery_energy_kwh: Option<f64>,
+    /// Battery rated power (kW).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub battery_power_kw: Option<f64>,
+    /// Battery pack mass (kg) instead of the BatPaC look-up's (what a dependent inherits).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub battery_mass_kg: Option<f64>,
+    /// Battery pack cost (USD) instead of the BatPaC look-up's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub battery_cost_usd: Option<f64>,
+    /// The machine in full, instead of the catalog's EM2 at `motor_power_kw`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub machine: Option<ElectricMachineParams>,
+    /// The battery in full, instead of the BatPaC pack.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub battery: Option<BatteryParams>,
+}
+
+/// A parallel powertrain's machine and battery before sizing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParallelDefaults {
+    /// Machine peak power (kW).
+    pub motor_power_kw: f64,
+    /// Battery total energy (kWh).
+    pub battery_energy_kwh: f64,
+    /// Battery rated power (kW).
+    pub battery_power_kw: f64,
+}
+
+impl ParallelSpec {
+    /// The components of a catalog variant: this engine and transmission, every other value the
+    /// catalog's (sized later).
+    pub fn of_driveline(
+        engine: EngineSpec,
+        transmission: TransmissionSpec,
+        aer_mi: Option<u32>,
+    ) -> Self {
+        Self {
+            engine,
+            transmission,
+            aer_mi,
+            motor_power_kw: None,
+            battery_energy_kwh: None,
+            battery_power_kw: None,
+            battery_mass_kg: None,
+            battery_cost_usd: None,
+            machine: None,
+            battery: None,
+        }
+    }
+
+    /// The values of a file that gives none, where the sizing search starts: a hybrid's 30 kW
+    /// machine (the Sonata EM2 of Table 68 at its own power; the report's range is 19-45 kW) on a
+    /// 1.5 kWh, 35 kW pack; a PHEV20's 60 kW machine on an 8 kWh, 70 kW pack; a PHEV50's 90 kW
+    /// machine on a 20 kWh, 100 kW pack (inside the BatPaC grids of Tables 26-31).
+    pub fn defaults(&self) -> ParallelDefaults {
+        let (m, e, p) = match self.aer_mi {
+            None => (30.0, 1.5, 35.0),
+            Some(20) => (60.0, 8.0, 70.0),
+            Some(_) => (90.0, 20.0, 100.0),
+        };
+        ParallelDefaults {
+            motor_power_kw: self.motor_power_kw.unwrap_or(m),
+            battery_energy_kwh: self.battery_energy_kwh.unwrap_or(e),
+            battery_power_kw: self.battery_power_kw.unwrap_or(p),
+        }
+    }
 }
 
 /// The components of a BISG mild hybrid.
@@ -107,6 +201,8 @@ impl PowertrainSpec {
             PowertrainSpec::Conventional(_) => "conventional",
             PowertrainSpec::Micro(_) => "micro",
             PowertrainSpec::Bisg(_) => "bisg",
+            PowertrainSpec::ParallelHev(_) => "parallel_hev",
+            PowertrainSpec::ParallelPhev(_) => "parallel_phev",
         }
     }
 
@@ -115,6 +211,7 @@ impl PowertrainSpec {
         match self {
             PowertrainSpec::Conventional(c) | PowertrainSpec::Micro(c) => Some(&c.engine),
             PowertrainSpec::Bisg(b) => Some(&b.engine),
+            PowertrainSpec::ParallelHev(p) | PowertrainSpec::ParallelPhev(p) => Some(&p.engine),
         }
     }
 
@@ -123,6 +220,7 @@ impl PowertrainSpec {
         match self {
             PowertrainSpec::Conventional(c) | PowertrainSpec::Micro(c) => Some(&mut c.engine),
             PowertrainSpec::Bisg(b) => Some(&mut b.engine),
+            PowertrainSpec::ParallelHev(p) | PowertrainSpec::ParallelPhev(p) => Some(&mut p.engine),
         }
     }
 
@@ -131,6 +229,9 @@ impl PowertrainSpec {
         match self {
             PowertrainSpec::Conventional(c) | PowertrainSpec::Micro(c) => Some(&c.transmission),
             PowertrainSpec::Bisg(b) => Some(&b.transmission),
+            PowertrainSpec::ParallelHev(p) | PowertrainSpec::ParallelPhev(p) => {
+                Some(&p.transmission)
+            }
         }
     }
 
@@ -155,6 +256,11 @@ impl PowertrainSpec {
             if let Some(p) = &b.battery {
                 p.validate().map_err(|e| f.component("battery", e))?;
             }
+        }
+        match self {
+            PowertrainSpec::ParallelHev(p) => check_parallel(p, false, f)?,
+            PowertrainSpec::ParallelPhev(p) => check_parallel(p, true, f)?,
+            _ => {}
         }
         Ok(())
     }
@@ -195,6 +301,118 @@ impl Fields<'_> {
             )),
             _ => Ok(()),
         }
+    }
+}
+
+fn check_parallel(p: &ParallelSpec, plug_in: bool, f: Fields<'_>) -> Result<()> {
+    match (plug_in, p.aer_mi) {
+        (true, None) => {
+            return Err(f.bad(
+                "aer_mi",
+                "a parallel plug-in names its all-electric range design: 20 or 50",
+            ))
+        }
+        (true, Some(r)) if r != 20 && r != 50 => {
+            return Err(f.bad(
+                "aer_mi",
+                format!("{r} is not a design of the report's tree (20 or 50)"),
+            ))
+        }
+        (false, Some(_)) => {
+            return Err(f.bad(
+                "aer_mi",
+                "applies to a plug-in (`kind = \"parallel_phev\"`)",
+            ))
+        }
+        _ => {}
+    }
+    f.within("motor_power_kw", p.motor_power_kw, 5.0, 500.0)?;
+    f.within("battery_energy_kwh", p.battery_energy_kwh, 0.1, 200.0)?;
+    f.within("battery_power_kw", p.battery_power_kw, 1.0, 1000.0)?;
+    f.within("battery_mass_kg", p.battery_mass_kg, 1.0, 2000.0)?;
+    f.within("battery_cost_usd", p.battery_cost_usd, 1.0, 1e6)?;
+    if let Some(m) = &p.machine {
+        if p.motor_power_kw.is_some() {
+            return Err(f.bad(
+                "motor_power_kw",
+                "give it or `[powertrain.machine]` (with its own `power_kw`), not both",
+            ));
+        }
+        parallel_machine_params(p, plug_in, m.power_kw)
+            .and_then(|m| m.resolve(Some(parallel_machine_context(plug_in))))
+            .and_then(|r| r.validate())
+            .map_err(|e| f.component("machine", e))?;
+    }
+    if let Some(b) = &p.battery {
+        for (name, given) in [
+            ("battery_energy_kwh", p.battery_energy_kwh.is_some()),
+            ("battery_power_kw", p.battery_power_kw.is_some()),
+            ("battery_mass_kg", p.battery_mass_kg.is_some()),
+            ("battery_cost_usd", p.battery_cost_usd.is_some()),
+        ] {
+            if given {
+                return Err(f.bad(
+                    name,
+                    "sizes the BatPaC pack: it does not apply with `[powertrain.battery]` given in full",
+                ));
+            }
+        }
+        b.validate().map_err(|e| f.component("battery", e))?;
+    }
+    Ok(())
+}
+
+/// The machine of a parallel powertrain: the one given in full, or the catalog's (Table 68's
+/// parallel-HEV map, EM2) at `power_kw`, with the peak-to-continuous torque ratio the report gives
+/// parallel machines when the file gives none, 2: the light-duty list after Table 69 names none for
+/// them, the HDPUV list after Table 70 gives parallel HEVs and PHEVs 2. Resolve it in
+/// [`parallel_machine_context`].
+pub fn parallel_machine_params(
+    p: &ParallelSpec,
+    plug_in: bool,
+    power_kw: f64,
+) -> Result<ElectricMachineParams> {
+    let ctx = parallel_machine_context(plug_in);
+    let mut m = match &p.machine {
+        Some(m) => m.clone(),
+        None => ElectricMachineParams {
+            map: crate::catalog::electrification::em_map_source(
+                Fleet::LightDuty,
+                ElectrifiedPowertrain::ParallelHev,
+            )?
+            .motor1
+            .id,
+            power_kw,
+            peak_efficiency_pct: None,
+            peak_to_continuous_torque_ratio: None,
+            heat_time_constant_s: None,
+            inertia_kgm2: None,
+            regen: None,
+        },
+    };
+    if m.peak_to_continuous_torque_ratio.is_none() {
+        m.peak_to_continuous_torque_ratio = Some(
+            crate::catalog::electrification::peak_to_continuous_torque_ratio(
+                Fleet::Hdpuv,
+                ctx.powertrain,
+                ctx.motor,
+            )?,
+        );
+    }
+    Ok(m)
+}
+
+/// The catalog context of a parallel powertrain's machine (its peak efficiency from Table 69:
+/// 96 %).
+pub fn parallel_machine_context(plug_in: bool) -> CatalogContext {
+    CatalogContext {
+        fleet: Fleet::LightDuty,
+        powertrain: if plug_in {
+            ElectrifiedPowertrain::ParallelPhev
+        } else {
+            ElectrifiedPowertrain::ParallelHev
+        },
+        motor: Motor::Motor1,
     }
 }
 

@@ -374,6 +374,20 @@ impl VehicleSpec {
                         machine: None,
                         battery: None,
                     })),
+                    "par_hev" => PowertrainSpec::ParallelHev(Box::new(
+                        super::powertrain_spec::ParallelSpec::of_driveline(
+                            driveline.engine,
+                            driveline.transmission,
+                            None,
+                        ),
+                    )),
+                    p @ ("par_phev20" | "par_phev50") => PowertrainSpec::ParallelPhev(Box::new(
+                        super::powertrain_spec::ParallelSpec::of_driveline(
+                            driveline.engine,
+                            driveline.transmission,
+                            Some(if p == "par_phev20" { 20 } else { 50 }),
+                        ),
+                    )),
                     other => {
                         return Err(Error::Spec {
                             file: key.to_string(),
@@ -433,6 +447,9 @@ impl VehicleSpec {
                     PowertrainSpec::conventional(b.engine.clone(), b.transmission.clone());
                 std::borrow::Cow::Owned(twin)
             }
+            PowertrainSpec::ParallelHev(_) | PowertrainSpec::ParallelPhev(_) => {
+                std::borrow::Cow::Borrowed(self)
+            }
         }
     }
 
@@ -447,6 +464,34 @@ impl VehicleSpec {
                 field: knob.name().into(),
                 reason: format!("must be a positive number, got {value}"),
             });
+        }
+        if let PowertrainSpec::ParallelHev(p) | PowertrainSpec::ParallelPhev(p) =
+            &mut self.powertrain
+        {
+            let slot = match knob {
+                Knob::EnginePowerKw => &mut p.engine.power_kw,
+                Knob::EngineMassKg => &mut p.engine.mass_kg,
+                Knob::MotorPowerKw => match &mut p.machine {
+                    Some(m) => {
+                        m.power_kw = value;
+                        return Ok(());
+                    }
+                    None => &mut p.motor_power_kw,
+                },
+                _ if p.battery.is_some() => {
+                    return Err(Error::Spec {
+                        file,
+                        field: knob.name().into(),
+                        reason: "the battery is given in full (`[powertrain.battery]`)".into(),
+                    })
+                }
+                Knob::BatteryEnergyKwh => &mut p.battery_energy_kwh,
+                Knob::BatteryPowerKw => &mut p.battery_power_kw,
+                Knob::BatteryMassKg => &mut p.battery_mass_kg,
+                Knob::BatteryCostUsd => &mut p.battery_cost_usd,
+            };
+            *slot = Some(value);
+            return Ok(());
         }
         match knob {
             Knob::EnginePowerKw => self.engine_mut()?.power_kw = Some(value),

@@ -1,0 +1,244 @@
+//! A traction or belt machine fed from a battery that also carries the electrical accessories:
+//! what the machine may give and take in a step within its torque curves (Eq 47-51), its heat index
+//! (Eq 52) and the battery's power limits (Eq 43), the step run again when the machine's electrical
+//! power left those limits, and the battery, heat index and energy ledger booked afterwards. The
+//! mild (BISG) and parallel hybrids share it; each decides what it asks the machine for.
+
+use crate::components::battery::{Battery, BatteryState};
+use crate::components::electric_machine::{ElectricMachine, EmHeatState};
+use crate::num;
+use crate::powertrain::StepOut;
+
+/// Share of the battery's power limits a controller plans with, so that the step (whose machine
+/// speed moves within it) stays inside them.
+pub const LIMIT_MARGIN: f64 = 0.98;
+
+/// Most runs of one step (the first and up to three with a cut machine limit).
+const MAX_TRIES: usize = 4;
+
+/// A machine on a shaft and the battery feeding it and the electrical accessories.
+#[derive(Debug, Clone, Copy)]
+pub struct Drive<'a> {
+    /// The machine.
+    pub machine: &'a ElectricMachine,
+    /// Machine speed per shaft speed (a belt's ratio; 1 on the shaft itself).
+    pub ratio: f64,
+    /// The battery.
+    pub battery: &'a Battery,
+    /// Electrical accessory power on the bus (W).
+    pub accessory_w: f64,
+}
+
+/// What the machine may do this step, in shaft torques (N·m, ≥ 0), and the battery's limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Largest motoring torque at the shaft.
+    pub assist_nm: f64,
+    /// Largest generating torque at the shaft.
+    pub regen_nm: f64,
+    /// Battery discharge power limit (W).
+    pub max_discharge_w: f64,
+    /// Battery charge power limit (W).
+    pub max_charge_w: f64,
+}
+
+/// A step served by the machine: its output, the machine's torque, mean speed and electrical
+/// power (positive drawn).
+#[derive(Debug, Clone, Copy)]
+pub struct Served {
+    /// The step's output.
+    pub out: StepOut,
+    /// Machine torque (N·m, at the machine).
+    pub torque_nm: f64,
+    /// Machine speed at the middle of the step (rad/s).
+    pub speed_mid_radps: f64,
+    /// Machine electrical power (W).
+    pub electrical_w: f64,
+}
+
+impl Drive<'_> {
+    /// The machine's limits at shaft speed `w_shaft` with the battery at `battery` and the heat
+    /// index `heat`: its peak (or heat-limited) torques, cut to what the battery can give beyond
+    /// the accessories and take with them.
+    #[inline(always)]
+    pub fn limits(&self, w_shaft: f64, battery: &BatteryState, heat: f64) -> Limits {
+        let m = self.machine;
+        let k = self.ratio;
+        let p_acc = self.accessory_w;
+        let w_m = w_shaft * k;
+        let (max_dis, max_chg) = (
+            self.battery.max_discharge_power_w(battery),
+            self.battery.max_charge_power_w(battery),
+        );
+        let p_dis = LIMIT_MARGIN * max_dis - p_acc;
+        let p_chg = LIMIT_MARGIN * max_chg + p_acc;
+        let (assist, regen) = if w_m > 1.0 {
+            let assist = if p_dis > 0.0 {
+                power_limited_torque(m, w_m, m.max_motor_torque_nm(w_m, heat), p_dis)
+            } else {
+                0.0
+            };
+            let regen = if p_chg > 0.0 {
+                -power_limited_torque(m, w_m, -m.max_regen_torque_nm(w_m, heat), -p_chg)
+            } else {
+                0.0
+            };
+            (num::max(assist, 0.0) * k, num::max(regen, 0.0) * k)
+        } else {
+            (0.0, 0.0)
+        };
+        Limits {
+            assist_nm: assist,
+            regen_nm: regen,
+            max_discharge_w: max_dis,
+            max_charge_w: max_chg,
+        }
+    }
+
+    /// The machine's limits at standstill (`w_shaft` below 1 rad/s at the machine): its peak
+    /// torque, at most what the battery's power allows at 1 rad/s; no regeneration.
+    #[inline(always)]
+    pub fn launch_limits(&self, battery: &BatteryState, heat: f64) -> Limits {
+        let m = self.machine;
+        let max_dis = self.battery.max_discharge_power_w(battery);
+        let max_chg = self.battery.max_charge_power_w(battery);
+        let p_dis = LIMIT_MARGIN * max_dis - self.accessory_w;
+        let assist = if p_dis > 0.0 {
+            power_limited_torque(m, 1.0, m.max_motor_torque_nm(1.0, heat), p_dis)
+        } else {
+            0.0
+        };
+        Limits {
+            assist_nm: num::max(assist, 0.0) * self.ratio,
+            regen_nm: 0.0,
+            max_discharge_w: max_dis,
+            max_charge_w: max_chg,
+        }
+    }
+
+    /// Runs a step with the machine within `lim`: `step(assist_nm, regen_nm)` runs it from the
+    /// same starting state each time and returns its output and the shaft speed at its end
+    /// (`w_shaft` is the speed at its start). The machine's speed moves within the step (a
+    /// shift, an acceleration), so its electrical power can leave the battery's limits planned at
+    /// the start speed; then the step is run again with the machine's limit cut in proportion
+    /// (the brakes or the engine take the rest), at most a few times.
+    #[inline(always)]
+    pub fn serve<F: FnMut(f64, f64) -> (StepOut, f64)>(
+        &self,
+        w_shaft: f64,
+        lim: Limits,
+        mut step: F,
+    ) -> Served {
+        let m = self.machine;
+        let k = self.ratio;
+        let p_acc = self.accessory_w;
+        let (max_dis, max_chg) = (lim.max_discharge_w, lim.max_charge_w);
+        let (mut assist_max, mut regen_max) = (lim.assist_nm, lim.regen_nm);
+        let mut tries = 0;
+        loop {
+            let (out, w_end) = step(assist_max, regen_max);
+            // The machine's electrical power over the step, at its mean speed.
+            let t_m = out.machine_torque_nm / k;
+            let w_m_mid = 0.5 * (w_shaft + w_end) * k;
+            let p_m = if t_m != 0.0 {
+                m.electrical_power_w(w_m_mid, t_m)
+            } else {
+                0.0
+            };
+            let p = p_m + p_acc;
+            tries += 1;
+            if tries == MAX_TRIES || p_m == 0.0 || (p <= max_dis && -p <= max_chg) {
+                return Served {
+                    out,
+                    torque_nm: t_m,
+                    speed_mid_radps: w_m_mid,
+                    electrical_w: p_m,
+                };
+            }
+            if p > max_dis {
+                assist_max *= num::max((max_dis - p_acc) / p_m, 0.0) * LIMIT_MARGIN;
+            } else {
+                regen_max *= num::max((max_chg + p_acc) / -p_m, 0.0) * LIMIT_MARGIN;
+            }
+        }
+    }
+
+    /// Books a served step of `dt`: the machine's heat index, the battery (machine and
+    /// accessories), the step's net battery energy (`battery_before_j` already drawn in the step,
+    /// a start's) and, with `FULL`, the machine's work and loss, the accessories and the battery
+    /// in the ledger.
+    #[inline(always)]
+    pub fn book<const FULL: bool>(
+        &self,
+        s: Served,
+        battery: &mut BatteryState,
+        heat: &mut EmHeatState,
+        dt: f64,
+        battery_before_j: f64,
+    ) -> StepOut {
+        let p_acc = self.accessory_w;
+        let mut out = s.out;
+        *heat = self
+            .machine
+            .update_heat(*heat, s.speed_mid_radps, s.torque_nm, dt);
+        let b = self.battery.step(battery, s.electrical_w + p_acc, dt);
+        out.battery_j = battery_before_j + b.net_energy_j;
+        if FULL {
+            let e = &mut out.energy;
+            e.machine_work_j += out.machine_work_j;
+            e.machine_loss_j += s.electrical_w * dt - out.machine_work_j;
+            e.electrical_accessory_j += p_acc * dt;
+            e.battery_internal_j += b.net_energy_j;
+            e.battery_terminal_j += b.terminal_power_w * dt;
+            e.battery_loss_j += b.loss_power_w * dt;
+        }
+        out
+    }
+
+    /// Draws `electrical_j` from the battery over `duration_s` (a crank or an engine start, before
+    /// the step): returns the net battery energy and the terminal energy, and books the battery in
+    /// `out`'s ledger with `FULL`.
+    #[inline(always)]
+    pub fn draw<const FULL: bool>(
+        &self,
+        battery: &mut BatteryState,
+        electrical_j: f64,
+        duration_s: f64,
+        ledger: &mut crate::powertrain::EnergyLedger,
+    ) -> (f64, f64) {
+        let b = self
+            .battery
+            .step(battery, electrical_j / duration_s, duration_s);
+        let terminal = b.terminal_power_w * duration_s;
+        if FULL {
+            ledger.battery_internal_j += b.net_energy_j;
+            ledger.battery_terminal_j += terminal;
+            ledger.battery_loss_j += b.loss_power_w * duration_s;
+        }
+        (b.net_energy_j, terminal)
+    }
+}
+
+/// The machine torque of sign and at most the magnitude of `t_max` whose electrical power at speed
+/// `w` is about `p_limit` (same sign): `t_max` itself when its power is within the limit; else the
+/// torque of the power at the mechanical power `p_limit`, corrected once by the loss there (two
+/// look-ups instead of a search; a step whose machine still passes the battery's limit is run
+/// again with a smaller one, see [`Drive::serve`]).
+#[inline(always)]
+pub fn power_limited_torque(m: &ElectricMachine, w: f64, t_max: f64, p_limit: f64) -> f64 {
+    let p = m.electrical_power_w(w, t_max);
+    if p.abs() <= p_limit.abs() {
+        return t_max;
+    }
+    let t1 = p_limit / w;
+    let p1 = m.electrical_power_w(w, t1);
+    if p1 * p_limit <= 0.0 {
+        return t1;
+    }
+    let t2 = t1 * p_limit / p1;
+    if t2.abs() < t_max.abs() {
+        t2
+    } else {
+        t_max
+    }
+}

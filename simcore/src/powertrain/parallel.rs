@@ -1,0 +1,474 @@
+//! Pre-transmission parallel hybrid (report "Parallel HEV", after the 2013 VW Jetta HEV; "Engine
+//! Start Control for Pre-Transmission HEVs", Figure 54), and its plug-in (parallel PHEV20/50): an
+//! engine, a clutch (CPL2, inside the machine), one electric machine on the shaft between the
+//! clutch and the start-up device (torque converter or launch clutch), the conventional gearbox and
+//! final drive. The machine is the report's EM2 (Table 68, scaled to its peak power, 96 % peak
+//! efficiency, Table 69), its battery a BatPaC full-HEV (Tables 17, 26-27) or PHEV20/50 pack
+//! (Tables 18-19, 28-31).
+//!
+//! The controller, each rule a reading of the report ("operation in electric mode during low and
+//! medium power demands in addition to the ICE ON/OFF operation"; Figure 95, the Jetta's wheel
+//! torque against speed with the engine on and in pure electric driving):
+//! - **Engine on or off** from the wheel power the driver asks for, `P = (m·a + F_road(v))·v`:
+//!   - charge-sustaining (a hybrid, or a plug-in once depleted): electric below the threshold
+//!     [`EV_POWER_SHARE`] of the machine's peak power, scaled by the SOC (twice it at the top of
+//!     the charge-sustaining band, none at its bottom) and below [`EV_MAX_SPEED_MPS`]; the engine
+//!     stays on until the demand falls under [`ENGINE_OFF_HYSTERESIS`] of the threshold and it
+//!     has run [`MIN_ENGINE_ON_S`];
+//!   - charge-depleting (a plug-in above its charge-sustaining SOC): electric at every speed
+//!     while the machine and battery can give the demand ([`CD_EV_SHARE`] of their power); the
+//!     engine only for what they cannot;
+//!   - braking, coasting and standstill are electric (the engine clutch open), the machine
+//!     regenerating within its and the battery's limits, the friction brakes taking the rest;
+//!     full pedal runs the engine and the machine together.
+//! - **Electric drive** is [`conventional::Prepared::step_decoupled`]: the machine alone on the
+//!   shaft, its rotor's inertia with it.
+//! - **Engine start** (Figure 54): the clutch closes on the turning shaft and slips while the
+//!   engine comes up to the shaft's speed; the machine adds the clutch torque to its own (the
+//!   report's torque intervention). Over [`START_DURATION_S`] at constant clutch torque from a
+//!   shaft at constant speed ω, the machine gives `J·ω² + T_f·ω·τ` of work: half of `J·ω²` is the
+//!   engine's kinetic energy, the other half and half of the friction work is the clutch's slip
+//!   loss, the rest the engine's motoring work (`T_f`, the closed-throttle torque at half the
+//!   speed). Below idle speed the machine cranks the engine to idle, as a stop-start does.
+//! - **Engine running**: the conventional driveline with the machine on its crank at ratio 1
+//!   ([`CrankMachine`]); charge-sustaining as the BISG ([`super::mild::CS_POWER_FRACTION`]: the
+//!   machine's preferred power proportional to the SOC's distance from the target); in
+//!   charge-depleting the machine gives all it can and the engine the rest.
+//! - **Accessories**: Table 71's HEV or PHEV load on the battery bus; the engine carries none.
+//!
+//! The charge-sustaining SOC is the middle of the window for a hybrid (Table "Energy Storage
+//! System": 20 % wide); a plug-in, whose window is 70 % wide, holds a band of
+//! [`PLUG_IN_CS_BAND`] at the bottom of it, its target in the middle of the band, and starts a
+//! charge-depleting test at the top of the window. With the engine coupled, the rotor's inertia is
+//! not added to the shaft's (the driveline's engine-side inertia stands for it, as for the BISG).
+
+use std::sync::Arc;
+
+use crate::components::battery::{Battery, BatteryState};
+use crate::components::electric_machine::{ElectricMachine, EmHeatState};
+use crate::components::engine::EngineState;
+use crate::num;
+use crate::powertrain::conventional::{self, ConvState, Conventional};
+use crate::powertrain::electric_drive::{Drive, LIMIT_MARGIN};
+use crate::powertrain::mild::CS_POWER_FRACTION;
+use crate::powertrain::stop_start::{book_crank, restarted, CrankEnergy};
+use crate::powertrain::{Body, CrankMachine, Demand, EnergyLedger, StepEnv, StepOut};
+
+/// Electric-drive power threshold in charge-sustaining at the SOC target, as a share of the
+/// machine's peak power.
+pub const EV_POWER_SHARE: f64 = 0.25;
+/// Highest speed of electric drive in charge-sustaining (m/s): 44 mph.
+pub const EV_MAX_SPEED_MPS: f64 = 27.716_48;
+/// The engine stops when the demand falls under this share of the threshold that started it.
+pub const ENGINE_OFF_HYSTERESIS: f64 = 0.7;
+/// Shortest engine run in charge-sustaining (s).
+pub const MIN_ENGINE_ON_S: f64 = 2.0;
+/// Share of the machine's and battery's power a plug-in drives on electrically in
+/// charge-depleting.
+pub const CD_EV_SHARE: f64 = 0.9;
+/// Duration of an engine start by the slipping clutch (s).
+pub const START_DURATION_S: f64 = 0.4;
+/// Width of a plug-in's charge-sustaining SOC band, at the bottom of its window (the full HEV's
+/// window width).
+pub const PLUG_IN_CS_BAND: f64 = 0.1;
+
+/// A parallel hybrid, built once per vehicle.
+#[derive(Debug, Clone)]
+pub struct Parallel {
+    /// The conventional driveline and its controller.
+    pub conv: Conventional,
+    /// The machine between the engine clutch and the start-up device.
+    pub machine: Arc<ElectricMachine>,
+    /// The traction battery.
+    pub battery: Battery,
+    /// The battery's rated power (W), what its pack was sized for.
+    pub battery_power_w: f64,
+    /// A plug-in (charge-depleting operation from a full charge).
+    pub plug_in: bool,
+    /// A crank from rest to idle by the machine at the battery's power.
+    pub crank: CrankEnergy,
+    /// The engine's inertia (kg·m²), what the clutch brings up to speed.
+    pub j_engine_kgm2: f64,
+    /// The SOC charge-sustaining holds.
+    cs_target: f64,
+    /// Half the width of the charge-sustaining band.
+    cs_half_band: f64,
+}
+
+/// State of a parallel hybrid between steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParallelState {
+    /// The driveline's state; with the engine off, `w_e` is the shaft's (the machine's) speed.
+    pub conv: ConvState,
+    /// Engine running (clutch closed).
+    pub engine_on: bool,
+    /// Time since the engine started (s).
+    pub on_s: f64,
+    /// A plug-in still above its charge-sustaining SOC.
+    pub depleting: bool,
+    /// Battery state.
+    pub battery: BatteryState,
+    /// Machine heat index (Eq 52).
+    pub heat: EmHeatState,
+}
+
+impl ParallelState {
+    /// Equal to the bit.
+    pub fn same_bits(&self, o: &Self) -> bool {
+        let b = |x: f64, y: f64| x.to_bits() == y.to_bits();
+        self.conv.same_bits(&o.conv)
+            && self.engine_on == o.engine_on
+            && b(self.on_s, o.on_s)
+            && self.depleting == o.depleting
+            && b(self.battery.soc, o.battery.soc)
+            && b(self.battery.polarization_a[0], o.battery.polarization_a[0])
+            && b(self.battery.polarization_a[1], o.battery.polarization_a[1])
+            && b(self.battery.net_charge_c, o.battery.net_charge_c)
+            && b(self.heat.index, o.heat.index)
+    }
+}
+
+impl Parallel {
+    /// Assembles the powertrain; an error when the machine cannot crank the engine to idle on the
+    /// battery's power.
+    pub fn new(
+        conv: Conventional,
+        machine: Arc<ElectricMachine>,
+        battery: Battery,
+        battery_power_w: f64,
+        plug_in: bool,
+    ) -> crate::error::Result<Self> {
+        let j = conv.engine.inertia_kgm2;
+        let (lo, hi) = battery.soc_window();
+        let (cs_target, cs_half_band) = if plug_in {
+            let band = num::min(PLUG_IN_CS_BAND, hi - lo);
+            (lo + 0.5 * band, 0.5 * band)
+        } else {
+            (0.5 * (lo + hi), 0.5 * (hi - lo))
+        };
+        let p_max = battery.max_discharge_power_w(&BatteryState::at_rest(cs_target));
+        let crank = CrankEnergy::integrate(&conv, &machine, 1.0, j, p_max).ok_or_else(|| {
+            crate::error::Error::param(
+                "powertrain",
+                "machine",
+                format!(
+                    "a {:.1} kW machine on a {:.1} kW battery cannot crank this engine to idle",
+                    machine.peak_power_w / 1000.0,
+                    p_max / 1000.0
+                ),
+            )
+        })?;
+        Ok(Self {
+            conv,
+            machine,
+            battery,
+            battery_power_w,
+            plug_in,
+            crank,
+            j_engine_kgm2: j,
+            cs_target,
+            cs_half_band,
+        })
+    }
+
+    /// The SOC charge-sustaining holds.
+    pub fn soc_target(&self) -> f64 {
+        self.cs_target
+    }
+
+    /// The SOC a test starts at by default: the top of the window for a plug-in (fully charged),
+    /// the target for a hybrid.
+    pub fn initial_soc(&self) -> f64 {
+        if self.plug_in {
+            self.battery.soc_window().1
+        } else {
+            self.cs_target
+        }
+    }
+
+    /// Standstill, engine off, battery at `soc` (default [`Self::initial_soc`]).
+    pub fn initial_state(&self, soc: Option<f64>) -> ParallelState {
+        let soc = soc.unwrap_or_else(|| self.initial_soc());
+        let mut conv = self.conv.initial_state();
+        conv.w_e = 0.0;
+        ParallelState {
+            conv,
+            engine_on: false,
+            on_s: 0.0,
+            depleting: self.plug_in && soc > self.cs_target,
+            battery: BatteryState::at_rest(soc),
+            heat: EmHeatState::default(),
+        }
+    }
+
+    /// Steady state at speed `v`, engine running, battery at the charge-sustaining target.
+    pub fn state_at_speed(&self, body: &Body, v: f64) -> ParallelState {
+        ParallelState {
+            conv: self.conv.state_at_speed(body, v),
+            engine_on: true,
+            on_s: MIN_ENGINE_ON_S,
+            ..self.initial_state(Some(self.cs_target))
+        }
+    }
+
+    /// The powertrain prepared for stepping with `body`.
+    pub fn prepare<'a>(&'a self, body: &'a Body) -> Prepared<'a> {
+        Prepared {
+            pt: self,
+            body,
+            conv: self.conv.prepare(body),
+        }
+    }
+}
+
+/// A parallel hybrid prepared for one body.
+#[derive(Debug, Clone, Copy)]
+pub struct Prepared<'a> {
+    pt: &'a Parallel,
+    body: &'a Body,
+    conv: conventional::Prepared<'a>,
+}
+
+impl Prepared<'_> {
+    /// One step: the engine on or off (see the module documentation), then electric drive, an
+    /// engine start, or the driveline with the machine.
+    #[inline(always)]
+    pub fn step<const FULL: bool>(
+        &self,
+        st: &mut ParallelState,
+        demand: Demand,
+        env: &StepEnv,
+    ) -> StepOut {
+        let wanted = self.engine_wanted(st, demand, env);
+        let out = match (st.engine_on, wanted) {
+            (true, true) => {
+                st.on_s += env.dt;
+                self.running::<FULL>(st, demand, env, 0.0)
+            }
+            (true, false) => {
+                // The clutch opens; the engine's kinetic energy goes into its own friction.
+                st.engine_on = false;
+                let w_e = st.conv.w_e;
+                let mut out = self.electric::<FULL>(st, demand, env);
+                if FULL {
+                    let ke = 0.5 * self.pt.j_engine_kgm2 * w_e * w_e;
+                    let e = &mut out.energy;
+                    e.engine_work_j -= ke;
+                    e.engine_loss_j += ke;
+                    e.engine_inertia_j -= ke;
+                }
+                out
+            }
+            (false, false) => self.electric::<FULL>(st, demand, env),
+            (false, true) => self.start::<FULL>(st, demand, env),
+        };
+        if st.depleting && st.battery.soc <= self.pt.cs_target {
+            st.depleting = false;
+        }
+        out
+    }
+
+    /// The machine and the bus.
+    #[inline(always)]
+    fn drive(&self) -> Drive<'_> {
+        Drive {
+            machine: &self.pt.machine,
+            ratio: 1.0,
+            battery: &self.pt.battery,
+            accessory_w: self.body.accessories.power_w,
+        }
+    }
+
+    /// The SOC's distance from the charge-sustaining target, in half-bands, within [-1, 1].
+    #[inline(always)]
+    fn soc_error(&self, st: &ParallelState) -> f64 {
+        ((st.battery.soc - self.pt.cs_target) / self.pt.cs_half_band).clamp(-1.0, 1.0)
+    }
+
+    /// Whether the engine runs in this step.
+    #[inline(always)]
+    fn engine_wanted(&self, st: &ParallelState, demand: Demand, env: &StepEnv) -> bool {
+        let a = match demand {
+            Demand::FullThrottle => return true,
+            Demand::Acceleration(a) => a,
+        };
+        let v = env.v;
+        let ch = &self.body.chassis;
+        let (f_grade, cos_g) = ch.grade_force(env.grade);
+        let f_road =
+            ch.drag_force(v) + self.body.wheel.rolling_force(v, ch.mass_kg, cos_g) + f_grade;
+        let v_mid = num::max(v + 0.5 * a * env.dt, 0.0);
+        let p_wheel = (ch.mass_kg * a + f_road) * v_mid;
+        if p_wheel <= 0.0 || (v == 0.0 && a <= 0.0) {
+            return false;
+        }
+        let pt = self.pt;
+        if st.depleting {
+            let p_batt = LIMIT_MARGIN * pt.battery.max_discharge_power_w(&st.battery)
+                - self.body.accessories.power_w;
+            let threshold = CD_EV_SHARE * num::min(pt.machine.peak_power_w, p_batt);
+            return if st.engine_on {
+                p_wheel > ENGINE_OFF_HYSTERESIS * threshold
+            } else {
+                p_wheel > threshold
+            };
+        }
+        let x = self.soc_error(st);
+        let threshold = EV_POWER_SHARE * pt.machine.peak_power_w * (1.0 + x);
+        if st.engine_on {
+            st.on_s < MIN_ENGINE_ON_S
+                || v > EV_MAX_SPEED_MPS
+                || p_wheel > ENGINE_OFF_HYSTERESIS * threshold
+        } else {
+            v > EV_MAX_SPEED_MPS || p_wheel > threshold
+        }
+    }
+
+    /// Electric drive: the clutch open, the machine alone on the shaft.
+    #[inline(always)]
+    fn electric<const FULL: bool>(
+        &self,
+        st: &mut ParallelState,
+        demand: Demand,
+        env: &StepEnv,
+    ) -> StepOut {
+        let drive = self.drive();
+        let w = st.conv.w_e;
+        let heat = st.heat.heat_index();
+        let lim = if w > 1.0 {
+            drive.limits(w, &st.battery, heat)
+        } else {
+            drive.launch_limits(&st.battery, heat)
+        };
+        let j_rotor = self.pt.machine.inertia_kgm2;
+        let before = st.conv;
+        let conv = &mut st.conv;
+        let served = drive.serve(w, lim, |assist_max, regen_max| {
+            let m = CrankMachine {
+                assist_max_nm: assist_max,
+                regen_max_nm: regen_max,
+                preferred_nm: 0.0,
+                rotor_inertia_kgm2: j_rotor,
+            };
+            *conv = before;
+            let out = self.conv.step_decoupled::<FULL>(conv, demand, env, &m);
+            (out, conv.w_e)
+        });
+        drive.book::<FULL>(served, &mut st.battery, &mut st.heat, env.dt, 0.0)
+    }
+
+    /// The engine started by the clutch and the machine (see the module documentation), then the
+    /// step with the engine running.
+    #[cold]
+    #[inline(never)]
+    fn start<const FULL: bool>(
+        &self,
+        st: &mut ParallelState,
+        demand: Demand,
+        env: &StepEnv,
+    ) -> StepOut {
+        let pt = self.pt;
+        let drive = self.drive();
+        let idle = pt.conv.engine.idle_speed_radps;
+        let w_s = st.conv.w_e;
+        let mut start = EnergyLedger::default();
+        let net = if w_s < idle {
+            // The machine cranks the engine (and the shaft) to idle.
+            if env.v == 0.0 {
+                st.conv = restarted(&pt.conv, &st.conv);
+            } else {
+                st.conv.w_e = idle;
+                st.conv.eng = EngineState::default();
+            }
+            let c = pt.crank;
+            let (net, terminal) =
+                drive.draw::<FULL>(&mut st.battery, c.electrical_j, c.duration_s, &mut start);
+            if FULL {
+                book_crank(&mut start, &c, terminal);
+            }
+            net
+        } else {
+            st.conv.eng = EngineState::default();
+            let j = pt.j_engine_kgm2;
+            let m = &*pt.machine;
+            let t_f = -pt.conv.engine.ctt_torque(num::max(0.5 * w_s, idle));
+            let t_c = num::min(
+                j * w_s / START_DURATION_S + t_f,
+                m.peak_motor_torque_nm(w_s),
+            );
+            let tau = if t_c > t_f {
+                j * w_s / (t_c - t_f)
+            } else {
+                START_DURATION_S
+            };
+            let mech = t_c * w_s * tau;
+            let elec = m.electrical_power_w(w_s, t_c) * tau;
+            let (net, terminal) = drive.draw::<FULL>(&mut st.battery, elec, tau, &mut start);
+            if FULL {
+                let kinetic = 0.5 * j * w_s * w_s;
+                let friction = 0.5 * t_f * w_s * tau;
+                start.machine_work_j += mech;
+                start.machine_loss_j += terminal - mech;
+                start.engine_work_j -= friction;
+                start.engine_loss_j += friction;
+                start.engine_inertia_j += kinetic;
+                start.clutch_loss_j += mech - kinetic - friction;
+            }
+            net
+        };
+        st.engine_on = true;
+        st.on_s = 0.0;
+        let mut out = self.running::<FULL>(st, demand, env, net);
+        if FULL {
+            out.energy.add(&start);
+        }
+        out
+    }
+
+    /// The engine running with the machine on its crank.
+    #[inline(always)]
+    fn running<const FULL: bool>(
+        &self,
+        st: &mut ParallelState,
+        demand: Demand,
+        env: &StepEnv,
+        battery_before_j: f64,
+    ) -> StepOut {
+        let pt = self.pt;
+        let drive = self.drive();
+        let p_acc = drive.accessory_w;
+        let w_e = st.conv.w_e;
+        let lim = drive.limits(w_e, &st.battery, st.heat.heat_index());
+        let preferred = if st.depleting {
+            f64::INFINITY
+        } else if w_e > 1.0 {
+            self.soc_error(st) * CS_POWER_FRACTION * pt.machine.peak_power_w / w_e
+        } else {
+            0.0
+        };
+        let before = st.conv;
+        let conv = &mut st.conv;
+        let served = drive.serve(w_e, lim, |assist_max, regen_max| {
+            let env_m = StepEnv {
+                engine_extra_load_w: -p_acc,
+                crank_machine: Some(CrankMachine {
+                    assist_max_nm: assist_max,
+                    regen_max_nm: regen_max,
+                    preferred_nm: num::clamp(preferred, -regen_max, assist_max),
+                    rotor_inertia_kgm2: 0.0,
+                }),
+                ..*env
+            };
+            *conv = before;
+            let out = self.conv.step::<FULL>(conv, demand, &env_m);
+            (out, out.engine_speed_radps)
+        });
+        drive.book::<FULL>(
+            served,
+            &mut st.battery,
+            &mut st.heat,
+            env.dt,
+            battery_before_j,
+        )
+    }
+}
