@@ -259,16 +259,18 @@ fn phev_lines(out: &mut String, obj: &mut Value, veh: &Vehicle, step: f64) -> Re
     );
     let _ = writeln!(
         out,
-        "  CD range: UDDS {:.1} mi ({} cycles, SOC {:.3} -> {:.3}, AER {:.1} mi, UF {:.3}), HWFET {:.1} mi ({} cycles, AER {:.1} mi, UF {:.3})",
+        "  CD range: UDDS {:.1} mi ({} cycles, SOC {:.3} -> {:.3}, AER {:.1} mi, EAER {:.1} mi, UF {:.3}), HWFET {:.1} mi ({} cycles, AER {:.1} mi, EAER {:.1} mi, UF {:.3})",
         p.city.part.range.r_cdc_mi(),
         p.city.cycles.len(),
         p.city.soc.0,
         p.city.soc.1,
         mi(p.city.aer_m),
+        mi(p.city.eaer_m),
         p.city.part.uf_cd,
         p.highway.part.range.r_cdc_mi(),
         p.highway.cycles.len(),
         mi(p.highway.aer_m),
+        mi(p.highway.eaer_m),
         p.highway.part.uf_cd,
     );
     obj["charge_depleting"] = json!({
@@ -284,6 +286,7 @@ fn phev_lines(out: &mut String, obj: &mut Value, veh: &Vehicle, step: f64) -> Re
             "combined": wh(p.combined.electricity_ac_j_per_m),
         },
         "aer_mi": { "city": mi(p.city.aer_m), "highway": mi(p.highway.aer_m) },
+        "eaer_mi": { "city": mi(p.city.eaer_m), "highway": mi(p.highway.eaer_m) },
         "utility_factor": { "city": p.city.part.uf_cd, "highway": p.highway.part.uf_cd },
         "cd_cycles": { "udds": p.city.cycles.len(), "hwfet": p.highway.cycles.len() },
         "cd_range_mi": { "udds": p.city.part.range.r_cdc_mi(), "hwfet": p.highway.part.range.r_cdc_mi() },
@@ -295,12 +298,50 @@ fn phev_lines(out: &mut String, obj: &mut Value, veh: &Vehicle, step: f64) -> Re
 pub fn size(path: &Path, json_out: bool) -> Result<String> {
     let spec = VehicleSpec::from_path(path)?;
     let base = path.parent().unwrap_or_else(|| Path::new("."));
-    let r = sizing::size(&spec, base)?;
+    let (r, electric) = match spec.parallel() {
+        Some(_) => {
+            let (r, e) = sizing::parallel::size_parallel(&spec, base)?;
+            (r, Some(e))
+        }
+        None => (sizing::size(&spec, base)?, None),
+    };
     if json_out {
-        return Ok(format!("{}\n", serde_json::to_string_pretty(&r)?));
+        let mut v = serde_json::to_value(&r)?;
+        if let Some(e) = &electric {
+            v["electric"] = serde_json::to_value(e)?;
+        }
+        return Ok(format!("{}\n", serde_json::to_string_pretty(&v)?));
     }
     let mut out = String::new();
-    if spec.powertrain.kind() != "conventional" {
+    if let Some(e) = &electric {
+        let _ = writeln!(
+            out,
+            "machine             {:.1} kW (sized to {:.1} kW at the wheels: {})",
+            e.motor_power_kw,
+            e.sizing_power_kw,
+            if spec.powertrain.kind() == "parallel_phev" {
+                "the US06's traction power"
+            } else {
+                "the UDDS's and HWFET's largest braking power"
+            }
+        );
+        let _ = writeln!(
+            out,
+            "battery             {:.2} kWh, {:.1} kW{}",
+            e.battery_energy_kwh,
+            e.battery_power_kw,
+            e.adjusted_wh_per_mi.map_or(String::new(), |w| format!(
+                " (AER at {w:.1} Wh/mi adjusted, combined)"
+            ))
+        );
+        let _ = writeln!(
+            out,
+            "engine floor        {:.1} kW (70 % of the {:.1} kW the conventional twin needs); {} pass(es)",
+            0.7 * e.conventional_engine_kw,
+            e.conventional_engine_kw,
+            e.passes
+        );
+    } else if spec.powertrain.kind() != "conventional" {
         let _ = writeln!(
             out,
             "a {} vehicle is sized as its conventional twin (report \"Inheritance\"); the figures below are the twin's",

@@ -600,3 +600,91 @@ fn a_stop_start_study_runs_with_hybrids_inheriting_from_conventional_references(
         assert!((0.0..1.0).contains(&owed), "{}: {owed} Wh/mi", &row[0]);
     }
 }
+
+/// The hybrids study end to end in process: parallel HEVs and PHEV20/50 are sized as references of
+/// their own (report "Inheritance", Figures 224-227), micro and BISG hybrids take the conventional
+/// reference's; every dependent row carries every sized value of its reference to the bit (engine
+/// kW and kg, motor kW, battery kWh, kW, kg and USD); a parallel HEV's machine lies in the report's
+/// 19-45 kW for light-duty parallel HEVs and its engine is at least 70 % of the conventional
+/// reference's; a plug-in's AER on the test cycles is its design range over EPA's 0.7 adjustment
+/// (the pack was sized for the design range on adjusted energies), and its UF-weighted fuel is
+/// below its charge-sustaining fuel.
+#[test]
+fn a_hybrids_study_sizes_parallel_references_and_dependents_inherit_every_knob() {
+    let o = cafesim(&["plan", "studies/hybrids.toml"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for pt in ["par_hev", "par_phev20", "par_phev50"] {
+        assert!(
+            text.contains(&format!("{pt:<10} 8 variants, 4 sized")),
+            "{text}"
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let o = cafesim(&[
+        "run",
+        "studies/hybrids.toml",
+        "--in-process",
+        "--data",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut r = csv::Reader::from_path(dir.path().join("results.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|x| x == n).unwrap();
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(rows.len(), 48);
+    let by_key: std::collections::HashMap<&str, &csv::StringRecord> =
+        rows.iter().map(|r| (&r[0], r)).collect();
+    let num = |r: &csv::StringRecord, c: &str| -> f64 { r[col(c)].parse().unwrap() };
+    let knobs = [
+        "engine_power_kw",
+        "engine_mass_kg",
+        "motor_power_kw",
+        "battery_energy_kwh",
+        "battery_power_kw",
+        "battery_mass_kg",
+        "battery_cost_usd",
+    ];
+    let mut dependents = 0;
+    for row in &rows {
+        let pt = row[col("powertrains")].to_string();
+        if !row[col("reference")].is_empty() {
+            let reference = by_key[&row[col("reference")]];
+            let own = matches!(pt.as_str(), "par_hev" | "par_phev20" | "par_phev50");
+            let expected_pt = if own { pt.as_str() } else { "conv" };
+            assert_eq!(&reference[col("powertrains")], expected_pt, "{}", &row[0]);
+            let carried: &[&str] = if own { &knobs } else { &knobs[..2] };
+            for c in carried {
+                assert_eq!(&row[col(c)], &reference[col(c)], "{} {c}", &row[0]);
+            }
+            dependents += 1;
+            continue;
+        }
+        if pt == "par_hev" {
+            let m = num(row, "motor_power_kw");
+            assert!((19.0..=45.0).contains(&m), "{}: {m} kW", &row[0]);
+            let conv = by_key[row[0].replace("/par_hev/", "/conv/").as_str()];
+            assert!(
+                num(row, "engine_power_kw") >= 0.7 * num(conv, "engine_power_kw"),
+                "{}",
+                &row[0]
+            );
+            assert!(num(row, "combined_mpg") > num(conv, "combined_mpg"));
+            assert_eq!(&row[col("label_procedure")], "charge_sustaining");
+        }
+        if let Some(design) = pt.strip_prefix("par_phev") {
+            let design: f64 = design.parse().unwrap();
+            let aer = num(row, "aer_mi");
+            assert!(
+                (aer / (design / 0.7) - 1.0).abs() < 0.15,
+                "{}: AER {aer} mi for a {design} mi design",
+                &row[0]
+            );
+            assert!(num(row, "uf_combined_gal_per_100mi") < num(row, "combined_gal_per_100mi"));
+            let uf = num(row, "utility_factor");
+            assert!(uf > 0.0 && uf < 1.0, "{uf}");
+        }
+    }
+    assert_eq!(dependents, 48 - 16);
+}

@@ -159,3 +159,34 @@ fn micro_and_mild_hybrids_inherit_from_their_conventional_reference() {
         "{e}"
     );
 }
+
+/// Parallel HEVs and PHEV20/50 are references of their own (report "Inheritance", Figures
+/// 224-227): each is sized on the reference transmission, drag and rolling levels of its own
+/// powertrain, and its other variants inherit from it; micro and BISG still take the conventional
+/// one.
+#[test]
+fn parallel_hybrids_and_plug_ins_inherit_from_references_of_their_own() {
+    let s = expand("hybrids.toml", include_str!("../../studies/hybrids.toml")).unwrap();
+    assert_eq!(s.variants.len(), 48);
+    assert_eq!(s.references(), 16);
+    for v in &s.variants {
+        let key = s.key(v).to_string();
+        match v.reference {
+            Some(r) => {
+                let rk = s.key(&s.variants[r as usize]).to_string();
+                let expected = key
+                    .replace("/micro/", "/conv/")
+                    .replace("/bisg/", "/conv/")
+                    .replace("/8AU/", "/6AU/");
+                assert_eq!(rk, expected, "{key}");
+            }
+            None => assert!(
+                key.contains("/6AU/")
+                    && ["/conv/", "/par_hev/", "/par_phev20/", "/par_phev50/"]
+                        .iter()
+                        .any(|p| key.contains(p)),
+                "{key}"
+            ),
+        }
+    }
+}

@@ -287,7 +287,16 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
     let dir = std::path::Path::new(".");
     let (inherited_from, digest, binding, figures) = match &job.kind {
         JobKind::SizeReference => {
-            let s = size_engine(&spec, dir)?;
+            let s = match spec.parallel() {
+                Some(_) => {
+                    let (s, e) = crate::sizing::parallel::size_parallel(&spec, dir)?;
+                    spec.set_knob(Knob::MotorPowerKw, e.motor_power_kw)?;
+                    spec.set_knob(Knob::BatteryPowerKw, e.battery_power_kw)?;
+                    spec.set_knob(Knob::BatteryEnergyKwh, e.battery_energy_kwh)?;
+                    s
+                }
+                None => size_engine(&spec, dir)?,
+            };
             spec.set_knob(Knob::EnginePowerKw, s.engine_power_kw)?;
             (None, 0, Some(s.binding), Some(SizedFigures::of(&s)))
         }
@@ -332,9 +341,9 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
             sized.set(Knob::BatteryCostUsd, m.battery.cost_usd());
         }
         crate::powertrain::Powertrain::Parallel(p) => {
-            sized.set(Knob::MotorPowerKw, p.machine.peak_power_w / 1000.0);
-            sized.set(Knob::BatteryEnergyKwh, p.battery.total_energy_j() / 3.6e6);
-            sized.set(Knob::BatteryPowerKw, p.battery_power_w / 1000.0);
+            sized.set(Knob::MotorPowerKw, p.rating.motor_power_kw);
+            sized.set(Knob::BatteryEnergyKwh, p.rating.battery_energy_kwh);
+            sized.set(Knob::BatteryPowerKw, p.rating.battery_power_kw);
             sized.set(Knob::BatteryMassKg, p.battery.mass_kg());
             sized.set(Knob::BatteryCostUsd, p.battery.cost_usd());
         }

@@ -34,6 +34,7 @@ const MACHINE: CrankMachine = CrankMachine {
     regen_max_nm: T_MAX_NM,
     preferred_nm: 0.0,
     rotor_inertia_kgm2: ROTOR_KGM2,
+    engine_min_nm: f64::NEG_INFINITY,
 };
 
 /// The physics the step is checked against, from the vehicle's components.

@@ -561,7 +561,11 @@ impl Prepared<'_> {
         if let Some(m) = env.crank_machine {
             let lo = num::max(t_min_engine, t_crank - m.assist_max_nm);
             let hi = num::min(num::max(t_avail, t_min_engine), t_crank + m.regen_max_nm);
-            t_e = num::clamp(t_crank - m.preferred_nm, lo, num::max(hi, lo));
+            t_e = num::clamp(
+                num::max(t_crank - m.preferred_nm, m.engine_min_nm),
+                lo,
+                num::max(hi, lo),
+            );
             let t_m = t_crank - t_e;
             let w_mid = 0.5 * (w_e + w_next);
             out.machine_torque_nm = t_m;

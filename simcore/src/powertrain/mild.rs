@@ -291,6 +291,7 @@ impl Prepared<'_> {
                     assist_max_nm: assist_max,
                     regen_max_nm: regen_max,
                     preferred_nm: num::clamp(preferred, -regen_max, assist_max),
+                    engine_min_nm: f64::NEG_INFINITY,
                     rotor_inertia_kgm2: 0.0,
                 }),
                 ..*env

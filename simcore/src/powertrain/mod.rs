@@ -21,7 +21,7 @@ pub use conventional::{ConvState, Conventional};
 pub use ledger::EnergyLedger;
 pub use micro::{Micro, MicroState};
 pub use mild::{MildBisg, MildState};
-pub use parallel::{Parallel, ParallelState};
+pub use parallel::{Parallel, ParallelState, Rating};
 
 /// The powertrain of a vehicle.
 #[derive(Debug, Clone)]
@@ -112,6 +112,9 @@ pub struct CrankMachine {
     /// The machine torque the controller prefers (positive assist, negative charge), within the
     /// limits; the engine takes the rest of the request within its own bounds.
     pub preferred_nm: f64,
+    /// The least engine torque the controller asks for (load-point shifting: the machine
+    /// generates the difference, within its limit); `f64::NEG_INFINITY` for none.
+    pub engine_min_nm: f64,
     /// Inertia of the machine's rotor at crank speed (kg·m²), on the shaft when the engine is
     /// decoupled ([`conventional::Prepared::step_decoupled`]). With the engine coupled the step
     /// does not add it: the driveline's engine-side inertia stands for the shaft.

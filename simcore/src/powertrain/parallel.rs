@@ -46,7 +46,8 @@ use std::sync::Arc;
 
 use crate::components::battery::{Battery, BatteryState};
 use crate::components::electric_machine::{ElectricMachine, EmHeatState};
-use crate::components::engine::EngineState;
+use crate::components::engine::{Engine, EngineState};
+use crate::interp::Table1;
 use crate::num;
 use crate::powertrain::conventional::{self, ConvState, Conventional};
 use crate::powertrain::electric_drive::{Drive, LIMIT_MARGIN};
@@ -72,6 +73,11 @@ pub const START_DURATION_S: f64 = 0.4;
 /// window width).
 pub const PLUG_IN_CS_BAND: f64 = 0.1;
 
+/// Load-point shifting at the SOC target: the engine is asked for at least this share of its
+/// best-efficiency torque at its speed (the machine generating the difference); the share grows to
+/// 1 half a band below the target and falls to 0 half a band above it.
+pub const LOAD_SHIFT_AT_TARGET: f64 = 0.5;
+
 /// A parallel hybrid, built once per vehicle.
 #[derive(Debug, Clone)]
 pub struct Parallel {
@@ -81,18 +87,33 @@ pub struct Parallel {
     pub machine: Arc<ElectricMachine>,
     /// The traction battery.
     pub battery: Battery,
-    /// The battery's rated power (W), what its pack was sized for.
-    pub battery_power_w: f64,
+    /// The sized values it was built from, as the vehicle file or the sizing gave them (the
+    /// record's knobs, which a dependent inherits to the bit).
+    pub rating: Rating,
     /// A plug-in (charge-depleting operation from a full charge).
     pub plug_in: bool,
     /// A crank from rest to idle by the machine at the battery's power.
     pub crank: CrankEnergy,
     /// The engine's inertia (kg·m²), what the clutch brings up to speed.
     pub j_engine_kgm2: f64,
+    /// The engine's torque of best efficiency at each speed (N·m against rad/s).
+    pub best_torque: Table1,
     /// The SOC charge-sustaining holds.
     cs_target: f64,
     /// Half the width of the charge-sustaining band.
     cs_half_band: f64,
+}
+
+/// A parallel hybrid's sized values, in the units of the vehicle file's knobs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rating {
+    /// Machine peak power (kW).
+    pub motor_power_kw: f64,
+    /// Battery total energy (kWh) the BatPaC pack was looked up for (the pack's own, from its
+    /// cells, differs by the look-up's capacity).
+    pub battery_energy_kwh: f64,
+    /// Battery rated power (kW).
+    pub battery_power_kw: f64,
 }
 
 /// State of a parallel hybrid between steps.
@@ -135,7 +156,7 @@ impl Parallel {
         conv: Conventional,
         machine: Arc<ElectricMachine>,
         battery: Battery,
-        battery_power_w: f64,
+        rating: Rating,
         plug_in: bool,
     ) -> crate::error::Result<Self> {
         let j = conv.engine.inertia_kgm2;
@@ -158,11 +179,13 @@ impl Parallel {
                 ),
             )
         })?;
+        let best_torque = best_efficiency_torque(&conv.engine)?;
         Ok(Self {
+            best_torque,
             conv,
             machine,
             battery,
-            battery_power_w,
+            rating,
             plug_in,
             crank,
             j_engine_kgm2: j,
@@ -348,6 +371,7 @@ impl Prepared<'_> {
                 assist_max_nm: assist_max,
                 regen_max_nm: regen_max,
                 preferred_nm: 0.0,
+                engine_min_nm: f64::NEG_INFINITY,
                 rotor_inertia_kgm2: j_rotor,
             };
             *conv = before;
@@ -439,12 +463,16 @@ impl Prepared<'_> {
         let p_acc = drive.accessory_w;
         let w_e = st.conv.w_e;
         let lim = drive.limits(w_e, &st.battery, st.heat.heat_index());
-        let preferred = if st.depleting {
-            f64::INFINITY
+        let x = self.soc_error(st);
+        let (preferred, engine_min) = if st.depleting {
+            (f64::INFINITY, f64::NEG_INFINITY)
         } else if w_e > 1.0 {
-            self.soc_error(st) * CS_POWER_FRACTION * pt.machine.peak_power_w / w_e
+            (
+                x * CS_POWER_FRACTION * pt.machine.peak_power_w / w_e,
+                pt.best_torque.at(w_e) * (LOAD_SHIFT_AT_TARGET - x).clamp(0.0, 1.0),
+            )
         } else {
-            0.0
+            (0.0, f64::NEG_INFINITY)
         };
         let before = st.conv;
         let conv = &mut st.conv;
@@ -456,6 +484,7 @@ impl Prepared<'_> {
                     regen_max_nm: regen_max,
                     preferred_nm: num::clamp(preferred, -regen_max, assist_max),
                     rotor_inertia_kgm2: 0.0,
+                    engine_min_nm: engine_min,
                 }),
                 ..*env
             };
@@ -471,4 +500,31 @@ impl Prepared<'_> {
             battery_before_j,
         )
     }
+}
+
+/// Points of the best-efficiency torque line and of its torque search.
+const BEST_LINE_SPEEDS: usize = 40;
+const BEST_LINE_TORQUES: usize = 80;
+
+/// The engine's torque of best brake efficiency (work per fuel) at each speed from idle to the
+/// maximum, searched on a grid up to full load.
+fn best_efficiency_torque(engine: &Engine) -> crate::error::Result<Table1> {
+    let (lo, hi) = (engine.idle_speed_radps, engine.max_speed_radps);
+    let mut speeds = Vec::with_capacity(BEST_LINE_SPEEDS);
+    let mut torques = Vec::with_capacity(BEST_LINE_SPEEDS);
+    for i in 0..BEST_LINE_SPEEDS {
+        let w = lo + (hi - lo) * i as f64 / (BEST_LINE_SPEEDS - 1) as f64;
+        let wot = engine.wot_torque(w);
+        let mut best = (0.0, 0.0);
+        for j in 1..=BEST_LINE_TORQUES {
+            let t = wot * j as f64 / BEST_LINE_TORQUES as f64;
+            let f = engine.fuel_rate(w, t, false);
+            if f > 0.0 && t * w / f > best.0 {
+                best = (t * w / f, t);
+            }
+        }
+        speeds.push(w);
+        torques.push(best.1);
+    }
+    Table1::new("engine best-efficiency torque", speeds, torques)
 }

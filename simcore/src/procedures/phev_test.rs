@@ -16,15 +16,16 @@
 //! - Utility factors: SAE J2841's fleet curves of city and highway driving (`FUF_city`,
 //!   `FUF_highway`) for the two parts; combined 55/45 (Eq 3).
 //! - The all-electric range of a part is the distance driven before the engine first ran, or the
-//!   cycle CD range when it never ran.
+//!   cycle CD range when it never ran; the equivalent all-electric range is
+//!   [`super::phev::equivalent_all_electric_range_m`]'s.
 
 use serde::Serialize;
 
 use super::epa_two_cycle::{run_two_cycle_with, TwoCycleResult};
 use super::hev::SOC_TOLERANCE;
 use super::phev::{
-    all_electric_range_m, combined, phev_part, CdCycle, PhevCombined, PhevParams, PhevPart,
-    Transition,
+    all_electric_range_m, combined, equivalent_all_electric_range_m, phev_part, CdCycle,
+    PhevCombined, PhevParams, PhevPart, Transition,
 };
 use super::run_builtin_cycle_with;
 use super::utility_factor::{UfCurve, UtilityFactor};
@@ -46,6 +47,9 @@ pub struct CdTest {
     pub soc: (f64, f64),
     /// All-electric range (m).
     pub aer_m: f64,
+    /// Equivalent all-electric range (m), SAE J1711: the CD range times the share of the CS fuel
+    /// the CD cycles did not burn.
+    pub eaer_m: f64,
     /// The weighted figures.
     pub part: PhevPart,
 }
@@ -144,10 +148,12 @@ pub fn run_phev_test(veh: &Vehicle, dt_s: f64, opts: &SimOptions) -> Result<Phev
         let uf = UtilityFactor::j2841(curve)?;
         let part = phev_part(&cycles, fuel_cs, &uf, &params, Transition::EnergyRate)?;
         let aer_m = all_electric_range_m(&part.range, first_on_m)?;
+        let eaer_m = equivalent_all_electric_range_m(&cycles, fuel_cs)?;
         Ok(CdTest {
             cycles,
             soc: (full, soc),
             aer_m,
+            eaer_m,
             part,
         })
     };

@@ -43,6 +43,8 @@ use crate::procedures::performance::{
 use crate::units::mps_to_mph;
 use crate::vehicle::{build, Targets, Vehicle, VehicleSpec};
 
+pub mod parallel;
+
 /// Iteration limit (the report: sizing converges in 5 to 10 iterations).
 pub const MAX_ITERATIONS: usize = 10;
 /// Time tolerance on the binding acceleration target (s).
@@ -72,6 +74,10 @@ pub enum Constraint {
     /// 0.1 s tolerance). The report allows vehicles to miss a target "owing to other
     /// constraints" (Vehicle Technical Specifications).
     Traction,
+    /// A parallel hybrid's engine at the report's share (70 %) of the engine its conventional twin
+    /// needs: the machine would meet the specifications with a smaller one
+    /// ([`parallel::size_parallel`]).
+    EngineShare,
 }
 
 impl Constraint {
@@ -83,6 +89,7 @@ impl Constraint {
             Self::Gradeability => "gradeability",
             Self::TopSpeed => "top_speed",
             Self::Traction => "traction",
+            Self::EngineShare => "engine_share",
         }
     }
 }
@@ -500,25 +507,15 @@ fn acceleration_loop(
             } else {
                 accel_binding
             };
-            let grade_mass = grade_mass_kg(&veh, &targets);
-            return Ok(Some(SizingResult {
-                engine_power_kw: p,
-                engine_mass_kg: veh.masses.engine_kg,
-                curb_mass_kg: veh.masses.curb_kg,
-                test_mass_kg: veh.body.chassis.mass_kg,
-                gvwr_kg: veh.masses.gvwr_kg,
-                zero_to_thirty_s: times.zero_to_thirty_s,
-                zero_to_sixty_s: t060,
-                fifty_to_eighty_s: t5080,
-                grade_speed_mph: mps_to_mph(max_steady_speed(&veh, targets.grade, grade_mass)),
-                grade_mass_kg: grade_mass,
-                top_speed_mph: mps_to_mph(top_speed_mps(&veh)),
+            return Ok(Some(result_of(
+                &veh,
+                p,
+                &times,
                 targets,
                 binding,
-                grade_power_kw,
-                top_speed_power_kw,
-                iterations: log,
-            }));
+                (grade_power_kw, top_speed_power_kw),
+                log,
+            )));
         }
         if worst > 0.0 && p >= MAX_POWER_KW {
             // No engine meets the targets: the tyres' grip (with the shifts' torque interruptions)
@@ -568,6 +565,65 @@ fn acceleration_loop(
             targets.fifty_to_eighty_s
         ),
     })
+}
+
+/// The result for the vehicle `veh` at engine power `p` with its acceleration `times`.
+fn result_of(
+    veh: &Vehicle,
+    p: f64,
+    times: &crate::procedures::performance::AccelerationTimes,
+    targets: Targets,
+    binding: Constraint,
+    (grade_power_kw, top_speed_power_kw): (Option<f64>, Option<f64>),
+    iterations: Vec<Iteration>,
+) -> SizingResult {
+    let grade_mass = grade_mass_kg(veh, &targets);
+    SizingResult {
+        engine_power_kw: p,
+        engine_mass_kg: veh.masses.engine_kg,
+        curb_mass_kg: veh.masses.curb_kg,
+        test_mass_kg: veh.body.chassis.mass_kg,
+        gvwr_kg: veh.masses.gvwr_kg,
+        zero_to_thirty_s: times.zero_to_thirty_s,
+        zero_to_sixty_s: times.zero_to_sixty_s,
+        fifty_to_eighty_s: times.fifty_to_eighty_s,
+        grade_speed_mph: mps_to_mph(max_steady_speed(veh, targets.grade, grade_mass)),
+        grade_mass_kg: grade_mass,
+        top_speed_mph: mps_to_mph(top_speed_mps(veh)),
+        targets,
+        binding,
+        grade_power_kw,
+        top_speed_power_kw,
+        iterations,
+    }
+}
+
+/// The result of a vehicle description at engine power `p_kw`, bound by `binding` (a floor the
+/// caller set, [`parallel`]'s engine share).
+pub(crate) fn result_at(
+    spec: &VehicleSpec,
+    base: &Path,
+    targets: &Targets,
+    p_kw: f64,
+    binding: Constraint,
+) -> Result<SizingResult> {
+    let veh = at_power(spec, base, p_kw)?;
+    let times = acceleration_times(&veh)?;
+    let it = Iteration {
+        engine_power_kw: p_kw,
+        test_mass_kg: veh.body.chassis.mass_kg,
+        zero_to_sixty_s: times.zero_to_sixty_s,
+        fifty_to_eighty_s: times.fifty_to_eighty_s,
+    };
+    Ok(result_of(
+        &veh,
+        p_kw,
+        &times,
+        *targets,
+        binding,
+        (None, None),
+        vec![it],
+    ))
 }
 
 impl Vehicle {

@@ -463,11 +463,7 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
             _ if parallel.is_some() => {
                 let p = parallel.expect("checked");
                 Powertrain::Parallel(Box::new(Parallel::new(
-                    conv,
-                    p.machine,
-                    p.battery,
-                    p.battery_power_w,
-                    p.plug_in,
+                    conv, p.machine, p.battery, p.rating, p.plug_in,
                 )?))
             }
             (Some((kg, usd)), _) => {
@@ -505,7 +501,7 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
 struct ParallelParts {
     machine: std::sync::Arc<ElectricMachine>,
     battery: Battery,
-    battery_power_w: f64,
+    rating: crate::powertrain::Rating,
     plug_in: bool,
 }
 
@@ -521,13 +517,14 @@ fn parallel_parts(
         &parallel_machine_params(p, plug_in, d.motor_power_kw)?,
         Some(parallel_machine_context(plug_in)),
     )?;
-    let (battery, battery_power_w) = match &p.battery {
+    let (battery, battery_energy_kwh, battery_power_kw) = match &p.battery {
         Some(b) => {
             let battery = Battery::new(b.clone())?;
             let (lo, hi) = battery.soc_window();
             let mid = crate::components::battery::BatteryState::at_rest(0.5 * (lo + hi));
             let power = battery.max_discharge_power_w(&mid);
-            (battery, power)
+            let energy = battery.total_energy_j();
+            (battery, energy / 3.6e6, power / 1000.0)
         }
         None => {
             let design = match p.aer_mi {
@@ -548,13 +545,24 @@ fn parallel_parts(
             if let Some(usd) = p.battery_cost_usd {
                 params.cost_usd = usd;
             }
-            (Battery::new(params)?, d.battery_power_kw * 1000.0)
+            (
+                Battery::new(params)?,
+                d.battery_energy_kwh,
+                d.battery_power_kw,
+            )
         }
     };
     Ok(ParallelParts {
         machine,
+        rating: crate::powertrain::Rating {
+            motor_power_kw: match &p.machine {
+                Some(m) => m.power_kw,
+                None => d.motor_power_kw,
+            },
+            battery_energy_kwh,
+            battery_power_kw,
+        },
         battery,
-        battery_power_w,
         plug_in,
     })
 }

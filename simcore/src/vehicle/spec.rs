@@ -413,6 +413,14 @@ impl VehicleSpec {
         Ok(spec)
     }
 
+    /// The components of a parallel hybrid or plug-in, when it is one.
+    pub fn parallel(&self) -> Option<&super::powertrain_spec::ParallelSpec> {
+        match &self.powertrain {
+            PowertrainSpec::ParallelHev(p) | PowertrainSpec::ParallelPhev(p) => Some(p),
+            _ => None,
+        }
+    }
+
     /// The engine, where the powertrain has one.
     pub fn engine(&self) -> Option<&EngineSpec> {
         self.powertrain.engine()
