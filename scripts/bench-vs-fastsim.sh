@@ -13,18 +13,23 @@
 #   FASTSIM_BASELINE        timing script (default $REPO/../shared/tools/fastsim_baseline.py)
 #   PYTHON                  interpreter used to create the venv and read JSON (default python3)
 #   BENCH_CASE              conventional (default: bench udds_midsize_0p1s against FASTSim's
-#                           2012_Ford_Fusion.yaml) or hybrid (udds_bisg_0p1s, the midsize BISG
-#                           mild hybrid, against FASTSim's 2016_TOYOTA_Prius_Two.yaml)
+#                           2012_Ford_Fusion.yaml), hybrid (udds_par_hev_0p1s, the midsize
+#                           parallel HEV, against FASTSim's 2016_TOYOTA_Prius_Two.yaml) or mild
+#                           (udds_bisg_0p1s, the midsize BISG mild hybrid, against the same Prius)
 set -euo pipefail
 
 FASTSIM_VERSION="3.1.0"
 BENCH_CASE="${BENCH_CASE:-conventional}"
 case "$BENCH_CASE" in
     conventional) BENCH_ID="udds_midsize_0p1s"; CASE_LABEL="midsize conventional" ;;
-    hybrid) BENCH_ID="udds_bisg_0p1s"; CASE_LABEL="midsize BISG mild hybrid vs FASTSim's Prius" ;;
-    *) echo "bench-vs-fastsim: error: BENCH_CASE must be conventional or hybrid, got '$BENCH_CASE'" >&2; exit 2 ;;
+    hybrid) BENCH_ID="udds_par_hev_0p1s"; CASE_LABEL="midsize parallel HEV vs FASTSim's Prius" ;;
+    mild) BENCH_ID="udds_bisg_0p1s"; CASE_LABEL="midsize BISG mild hybrid vs FASTSim's Prius" ;;
+    *) echo "bench-vs-fastsim: error: BENCH_CASE must be conventional, hybrid or mild, got '$BENCH_CASE'" >&2; exit 2 ;;
 esac
-export BENCH_CASE CASE_LABEL
+# FASTSim's side: the Prius for both hybrid cases.
+FASTSIM_KIND="$BENCH_CASE"
+[[ "$BENCH_CASE" == mild ]] && FASTSIM_KIND=hybrid
+export BENCH_CASE CASE_LABEL FASTSIM_KIND
 
 die() { echo "bench-vs-fastsim: error: $*" >&2; exit 1; }
 log() { echo "bench-vs-fastsim: $*" >&2; }
@@ -146,9 +151,9 @@ for ((round = 1; round <= ROUNDS; round++)); do
 
     warn_if_busy "FASTSim"
     echo
-    echo "== FASTSim: $venv_py $FASTSIM_BASELINE --kind $BENCH_CASE --runs $FASTSIM_RUNS --json"
+    echo "== FASTSim: $venv_py $FASTSIM_BASELINE --kind $FASTSIM_KIND --runs $FASTSIM_RUNS --json"
     fs_json="$TMPDIR_RUN/fastsim-$round.json"
-    "$venv_py" "$FASTSIM_BASELINE" --kind "$BENCH_CASE" --runs "$FASTSIM_RUNS" --json >"$fs_json" \
+    "$venv_py" "$FASTSIM_BASELINE" --kind "$FASTSIM_KIND" --runs "$FASTSIM_RUNS" --json >"$fs_json" \
         || die "FASTSim baseline failed"
     fs_files+=("$fs_json")
 done
@@ -157,7 +162,7 @@ done
 echo
 "$PYTHON" - "$FASTSIM_VERSION" "$FASTSIM_RUNS" "$ROUNDS" "${crit_files[@]}" "${fs_files[@]}" <<'EOF'
 import json, math, os, statistics, sys
-kind, label = os.environ["BENCH_CASE"], os.environ["CASE_LABEL"]
+kind, label = os.environ["FASTSIM_KIND"], os.environ["CASE_LABEL"]
 want_version, runs, rounds = sys.argv[1], sys.argv[2], int(sys.argv[3])
 crit_paths, fs_paths = sys.argv[4:4 + rounds], sys.argv[4 + rounds:4 + 2 * rounds]
 

@@ -19,7 +19,9 @@ struct Checked {
 
 fn size_key(key: &str) -> std::result::Result<SizingResult, String> {
     let spec = VehicleSpec::from_catalog_key(key).map_err(|e| e.to_string())?;
-    sizing::size_engine(&spec, Path::new(".")).map_err(|e| e.to_string())
+    sizing::size_vehicle(&spec, Path::new("."))
+        .map(|(r, _)| r)
+        .map_err(|e| e.to_string())
 }
 
 /// Sizes every reference of the study at `path` on `threads` threads (default: one per core).

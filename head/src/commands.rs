@@ -462,7 +462,7 @@ pub fn plan(path: &Path, json_out: bool) -> Result<String> {
         "jobs         {jobs} ({references} sizing + {variants} simulation)"
     );
     // A hybrid's charge-sustaining procedure drives each cycle until its SOC balances (SAE J1711),
-    // so its count is a floor.
+    // and a plug-in's test drives charge-depleting cycles from a full charge: the count is a floor.
     let hybrids = per_powertrain
         .iter()
         .any(|(name, n, _)| *n > 0 && simcore::variant::is_charge_sustaining(name));
@@ -472,7 +472,7 @@ pub fn plan(path: &Path, json_out: bool) -> Result<String> {
         if hybrids { "at least " } else { "" },
         study.cycles_per_variant(),
         if hybrids {
-            "; charge-sustaining hybrids drive each cycle again until their SOC balances"
+            "; charge-sustaining hybrids drive each cycle again until their SOC balances, plug-ins drive charge-depleting cycles from a full charge"
         } else {
             ""
         }

@@ -120,10 +120,11 @@ fn plan_check_sizing_sizes_every_reference_to_table_73() {
     let o = cafesim(&["plan", "studies/demo.toml", "--check-sizing", "--json"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    // The demo's 16 references (two classes, four engines, two sized MR levels), none failed.
+    // The demo's 18 references (two classes, four engines, two sized MR levels of conventional
+    // vehicles; the midsize eng01 parallel HEV and PHEV20), none failed.
     assert_eq!(
         (v["references"].as_u64(), v["failed"].as_u64()),
-        (Some(16), Some(0))
+        (Some(18), Some(0))
     );
     for r in v["references_sized"].as_array().unwrap() {
         let key = r["key"].as_str().unwrap();
@@ -223,7 +224,7 @@ fn run_writes_one_row_per_variant_and_dependents_carry_their_reference_power() {
     let h = r.headers().unwrap().clone();
     let col = |n: &str| h.iter().position(|x| x == n).unwrap();
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
-    assert_eq!(rows.len(), 288, "one row per variant of the demo study");
+    assert_eq!(rows.len(), 294, "one row per variant of the demo study");
     let keys: std::collections::HashSet<&str> = rows.iter().map(|r| &r[0]).collect();
     assert_eq!(keys.len(), rows.len(), "exactly one result per variant");
     let power: std::collections::HashMap<&str, &str> = rows
@@ -267,7 +268,7 @@ fn run_writes_one_row_per_variant_and_dependents_carry_their_reference_power() {
             assert!(top > 100.0, "{} top speed {top}", &row[0]);
         }
     }
-    assert_eq!(inherited, 288 - 16);
+    assert_eq!(inherited, 294 - 18);
 }
 
 #[test]
@@ -280,7 +281,7 @@ fn a_stored_run_resumes_without_rerunning_and_refuses_another_study() {
     let o = cafesim(&["run", "studies/demo.toml", "--data", data]);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
-        text.contains("288 of 288 variants stored (0 by this run"),
+        text.contains("294 of 294 variants stored (0 by this run"),
         "{text}"
     );
     assert_eq!(
@@ -301,7 +302,7 @@ fn a_stored_run_resumes_without_rerunning_and_refuses_another_study() {
     assert!(o.status.success());
     assert_eq!(std::fs::read(&out).unwrap(), first);
     let o = cafesim(&["status", "--data", data]);
-    assert!(String::from_utf8_lossy(&o.stdout).contains("288 of 288 variants stored"));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("294 of 294 variants stored"));
     let o = cafesim(&["run", "studies/ldv-conventional.toml", "--data", data]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("belongs to study `demo`"));
@@ -480,7 +481,7 @@ fn plan_and_run_refuse_a_study_above_its_limit_or_with_nothing_left() {
     let dir = tempfile::tempdir().unwrap();
     let demo = std::fs::read_to_string(repo().join("studies/demo.toml")).unwrap();
     let big = dir.path().join("big.toml");
-    std::fs::write(&big, format!("max_variants = 287\n{demo}")).unwrap();
+    std::fs::write(&big, format!("max_variants = 293\n{demo}")).unwrap();
     let empty = dir.path().join("empty.toml");
     std::fs::write(
         &empty,
@@ -492,7 +493,7 @@ fn plan_and_run_refuse_a_study_above_its_limit_or_with_nothing_left() {
     for (study, why) in [
         (
             &big,
-            "288 variants (288 combinations, 0 excluded), more than the limit of 287",
+            "294 variants (864 combinations, 570 excluded), more than the limit of 293",
         ),
         (&empty, "every variant is excluded"),
     ] {

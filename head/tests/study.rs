@@ -2,7 +2,8 @@
 
 use cafesim_head::study::{expand, Dim};
 
-const DEMO: &str = include_str!("../../studies/demo.toml");
+/// A conventional study of the demo's dimensions (288 variants, 16 references).
+const DEMO: &str = include_str!("fixtures/conventional.toml");
 
 fn err(text: &str) -> String {
     expand("s.toml", text).unwrap_err().to_string()
@@ -117,9 +118,10 @@ fn the_full_light_duty_tree() {
 #[test]
 fn the_full_light_duty_tree_with_every_powertrain_modelled() {
     let s = expand("ldv-full.toml", include_str!("../../studies/ldv-full.toml")).unwrap();
-    // The conventional tree three times over (conv, micro, bisg); only conventional references.
-    assert_eq!(s.variants.len(), 3 * 5 * 2 * 31 * 14 * 6 * 5 * 4);
-    assert_eq!(s.references(), 5 * 2 * 31 * 4);
+    // The conventional tree six times over (conv, micro, bisg, par_hev, par_phev20, par_phev50);
+    // references for the conventional and the three parallel powertrains.
+    assert_eq!(s.variants.len(), 6 * 5 * 2 * 31 * 14 * 6 * 5 * 4);
+    assert_eq!(s.references(), 4 * 5 * 2 * 31 * 4);
 }
 
 /// Micro and mild (BISG) hybrids inherit from the conventional reference of their class, engine and mass level
@@ -188,5 +190,29 @@ fn parallel_hybrids_and_plug_ins_inherit_from_references_of_their_own() {
                 "{key}"
             ),
         }
+    }
+}
+
+/// The demo study: the conventional fixture's 288 variants and the midsize eng01 car as a parallel
+/// HEV and PHEV20 on the three transmissions (6 more, 2 more references).
+#[test]
+fn the_demo_adds_six_electrified_variants_to_the_conventional_dimensions() {
+    let s = expand("demo.toml", include_str!("../../studies/demo.toml")).unwrap();
+    assert_eq!(s.variants.len(), 288 + 6);
+    assert_eq!(s.references(), 16 + 2);
+    let electrified: Vec<String> = s
+        .variants
+        .iter()
+        .map(|v| s.key(v).to_string())
+        .filter(|k| !k.contains("/conv/"))
+        .collect();
+    assert_eq!(electrified.len(), 6);
+    for k in &electrified {
+        assert!(
+            k.starts_with("midsize/base/par_")
+                && k.contains("/eng01/")
+                && k.ends_with("/MR0/AERO0/ROLL0"),
+            "{k}"
+        );
     }
 }

@@ -38,7 +38,8 @@ fn largest_allocation_of<T>(f: impl FnOnce() -> T) -> (T, usize) {
     (r, LARGEST.with(|l| l.get()))
 }
 
-const DEMO: &str = include_str!("../../studies/demo.toml");
+/// A conventional study of the demo's dimensions (288 variants, 16 references).
+const DEMO: &str = include_str!("fixtures/conventional.toml");
 const LDV: &str = include_str!("../../studies/ldv-conventional.toml");
 
 fn err(text: &str) -> String {

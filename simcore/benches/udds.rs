@@ -1,5 +1,5 @@
-//! One UDDS at 0.1 s for the midsize example vehicle, and for its BISG mild-hybrid version: the
-//! speed targets of the simulation core.
+//! One UDDS at 0.1 s for the midsize example vehicle, and for its BISG mild-hybrid and parallel
+//! HEV versions: the speed targets of the simulation core.
 
 use std::path::Path;
 
@@ -22,6 +22,11 @@ fn udds(c: &mut Criterion) {
     let bisg = build(&spec, &dir).expect("builds");
     c.bench_function("udds_bisg_0p1s", |b| {
         b.iter(|| simulate(&bisg, &cyc, &SimOptions::default()).expect("runs"))
+    });
+    let spec = VehicleSpec::from_path(&dir.join("midsize_par_hev.toml")).expect("example vehicle");
+    let par = build(&spec, &dir).expect("builds");
+    c.bench_function("udds_par_hev_0p1s", |b| {
+        b.iter(|| simulate(&par, &cyc, &SimOptions::default()).expect("runs"))
     });
 }
 

@@ -9,7 +9,7 @@ use crate::error::Result;
 use crate::procedures::{run_builtin_cycle_with, run_two_cycle_with, Procedure};
 use crate::record::{Knob, ProcedureRecord, RecordKind, SizedValues, Split};
 use crate::sim::SimOptions;
-use crate::sizing::{size_engine, Constraint};
+use crate::sizing::{size_vehicle, Constraint};
 use crate::vehicle::{build, VehicleSpec};
 
 /// What a reference's sizing achieved (report "Vehicle Technical Specifications": the figures the
@@ -287,16 +287,12 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
     let dir = std::path::Path::new(".");
     let (inherited_from, digest, binding, figures) = match &job.kind {
         JobKind::SizeReference => {
-            let s = match spec.parallel() {
-                Some(_) => {
-                    let (s, e) = crate::sizing::parallel::size_parallel(&spec, dir)?;
-                    spec.set_knob(Knob::MotorPowerKw, e.motor_power_kw)?;
-                    spec.set_knob(Knob::BatteryPowerKw, e.battery_power_kw)?;
-                    spec.set_knob(Knob::BatteryEnergyKwh, e.battery_energy_kwh)?;
-                    s
-                }
-                None => size_engine(&spec, dir)?,
-            };
+            let (s, electric) = size_vehicle(&spec, dir)?;
+            if let Some(e) = electric {
+                spec.set_knob(Knob::MotorPowerKw, e.motor_power_kw)?;
+                spec.set_knob(Knob::BatteryPowerKw, e.battery_power_kw)?;
+                spec.set_knob(Knob::BatteryEnergyKwh, e.battery_energy_kwh)?;
+            }
             spec.set_knob(Knob::EnginePowerKw, s.engine_power_kw)?;
             (None, 0, Some(s.binding), Some(SizedFigures::of(&s)))
         }

@@ -100,6 +100,8 @@ fn every_class_performance_and_transmission_family_sizes_to_table_73() {
                 // Missed only because no engine meets it: the largest one's time is beyond the
                 // target too (checked on its own below).
                 Constraint::Traction => traction_explains(&key, &r),
+                // A parallel hybrid's floor; the conventional references sized here have none.
+                Constraint::EngineShare => false,
             };
         if !ok {
             failures.push(format!(

@@ -15,8 +15,8 @@ use cafesim_tests::{
 const EXE: &str = env!("CARGO_BIN_EXE_cafesim-under-test");
 /// The demo study, its results from the fake runner.
 const DEMO: &str = concat!(
-    include_str!("../../studies/demo.toml"),
-    "simulator = \"fake\"\n"
+    "simulator = \"fake\"\n",
+    include_str!("../../studies/demo.toml")
 );
 
 fn ends(log: &Path) -> usize {
@@ -63,7 +63,7 @@ fn s1_a_worker_killed_mid_run_its_jobs_run_elsewhere_and_every_result_is_stored_
     w1.kill9();
     let st = head.expect_exit(Duration::from_secs(120));
     assert!(st.success(), "head: {st}\n{}", head.log());
-    assert_exactly_once(&h, &data, 288);
+    assert_exactly_once(&h, &data, 294);
     let a = Attempts::read(&log);
     // w1 held leases when it died (a running job and a prefetched one): they expired and ran on w2.
     let w1_unfinished: Vec<_> = a
@@ -118,7 +118,7 @@ fn s3_a_worker_frozen_past_its_lease_and_resumed_leaves_one_result_per_job() {
         "the resumed worker carries on and drains: {s}\n{}",
         w1.log()
     );
-    assert_exactly_once(&h, &data, 288);
+    assert_exactly_once(&h, &data, 294);
     let hl = head.log();
     assert!(hl.contains("lease expired"), "{hl}");
     // The job w1 was running when frozen ran twice; its second result was acknowledged as a
@@ -181,7 +181,7 @@ fn s4_the_head_killed_and_restarted_resumes_loses_nothing_acknowledged_and_rerun
         let s = w.expect_exit(Duration::from_secs(30));
         assert!(s.success(), "{}: {s}\n{}", w.name, w.log());
     }
-    let rows = assert_exactly_once(&h, &data, 288);
+    let rows = assert_exactly_once(&h, &data, 294);
     // Nothing stored before the crash ran again after it.
     let after = &Attempts::read(&log).lines[attempts_at_crash..];
     for l in after.iter().filter(|l| l.event == "start") {
@@ -236,7 +236,7 @@ fn s11_a_worker_with_a_wrong_token_is_refused_and_gets_no_work() {
     assert!(st.success(), "{}", head.log());
     let a = Attempts::read(&log);
     assert!(a.lines.iter().all(|l| l.worker == "w1"));
-    assert_exactly_once(&h, &data, 288);
+    assert_exactly_once(&h, &data, 294);
 }
 
 #[test]
@@ -256,7 +256,7 @@ fn s13_a_bad_study_is_refused_before_anything_is_dispatched_or_stored() {
     ]);
     assert!(!st.success());
     assert!(
-        err.contains("bad.toml") && err.contains("line 7") && err.contains("eng99"),
+        err.contains("bad.toml") && err.contains("line 11") && err.contains("eng99"),
         "{err}"
     );
     assert!(!data.exists(), "nothing was written");
@@ -271,24 +271,24 @@ fn s13_a_bad_study_is_refused_before_anything_is_dispatched_or_stored() {
     // A head waiting for a study refuses a bad submission and takes a good one.
     let (mut head, url) = h.head(&data, None, 0, &[]);
     let (st, _, err) = h.cli(&["submit", &bad.display().to_string(), "--head", &url]);
-    assert!(!st.success() && err.contains("line 7"), "{err}");
+    assert!(!st.success() && err.contains("line 11"), "{err}");
     // So does it a study of more variants than its limit, before building them.
     let big = h.write("big.toml", &format!("max_variants = 100\n{DEMO}"));
     let (st, _, err) = h.cli(&["submit", &big.display().to_string(), "--head", &url]);
     assert!(
-        !st.success() && err.contains("288 variants") && err.contains("limit of 100"),
+        !st.success() && err.contains("294 variants") && err.contains("limit of 100"),
         "{err}"
     );
     let good = h.write("demo.toml", DEMO);
     let (st, out, err) = h.cli(&["submit", &good.display().to_string(), "--head", &url]);
     assert!(st.success(), "{err}");
-    assert!(out.contains("288 variants, 16 references"), "{out}");
+    assert!(out.contains("294 variants, 18 references"), "{out}");
     let log = h.path("attempts.log");
     let log_s = log.display().to_string();
     let _w = h.fake_worker(&url, "w1", &fake_runner(&log_s, "1"), None);
     let st = head.expect_exit(Duration::from_secs(60));
     assert!(st.success(), "{}", head.log());
-    assert_exactly_once(&h, &data, 288);
+    assert_exactly_once(&h, &data, 294);
 }
 
 #[test]
@@ -314,15 +314,15 @@ fn a_failing_reference_blocks_its_dependents_and_the_run_ends_with_a_failure_rep
     );
     let l = head.log();
     // The reference's 11 dependents (3 transmissions x 2 AERO x 2 ROLL on MR3, which is sized
-    // anew, minus the reference itself) are blocked; the other 276 variants are stored.
+    // anew, minus the reference itself) are blocked; the other 282 variants are stored.
     assert!(
         l.contains(&format!("failed {failing}: fake failure")),
         "{l}"
     );
-    assert!(l.contains("276 of 288 variants stored"), "{l}");
+    assert!(l.contains("282 of 294 variants stored"), "{l}");
     assert!(l.contains("1 failed, 11 blocked"), "{l}");
     let rows = h.export(&data).by_key();
-    let blocked = 288 - 1 - rows.len();
+    let blocked = 294 - 1 - rows.len();
     assert_eq!(
         blocked, 11,
         "3 x 2 x 2 - 1 dependents of the failed reference"
@@ -359,7 +359,7 @@ fn a_worker_given_sigterm_drains_hands_back_its_queue_and_exits_cleanly() {
     assert!(head.log().contains("worker drained"));
     let st = head.expect_exit(Duration::from_secs(120));
     assert!(st.success(), "{}", head.log());
-    assert_exactly_once(&h, &data, 288);
+    assert_exactly_once(&h, &data, 294);
     // Nothing w1 started was left unfinished: it finished what it ran before leaving.
     let a = Attempts::read(&log);
     let w1_starts = a.events("start").filter(|l| l.worker == "w1").count();
@@ -472,7 +472,7 @@ fn s15_with_every_worker_lost_the_run_waits_and_resumes_when_workers_return() {
     let _w3 = h.fake_worker(&url, "w3", &fake_runner(&log_s, "1"), None);
     let st = head.expect_exit(Duration::from_secs(60));
     assert!(st.success(), "{}", head.log());
-    assert_exactly_once(&h, &data, 288);
+    assert_exactly_once(&h, &data, 294);
 }
 
 #[test]
@@ -502,7 +502,7 @@ fn an_operator_watches_and_cancels_a_run_which_resumes_on_the_next_start() {
         w1.log()
     );
     let stored = h.export(&data).rows.len();
-    assert!((20..288).contains(&stored), "{stored}");
+    assert!((20..294).contains(&stored), "{stored}");
     // Started again, it resumes: the stored jobs do not run again, the rest do.
     let before = Attempts::read(&log).lines.len();
     let (mut head, url) = h.head(
@@ -529,16 +529,16 @@ fn an_operator_watches_and_cancels_a_run_which_resumes_on_the_next_start() {
         "{}",
         head.log()
     );
-    let rows = assert_exactly_once(&h, &data, 288);
+    let rows = assert_exactly_once(&h, &data, 294);
     let after = &Attempts::read(&log).lines[before..];
     assert_eq!(
         after.iter().filter(|l| l.event == "start").count(),
-        288 - stored
+        294 - stored
     );
     assert!(rows.values().any(|r| r["epoch"] == "2"));
     let watched = watcher.join().unwrap();
     assert!(
-        watched.contains("finished") && watched.contains("288/288 done"),
+        watched.contains("finished") && watched.contains("294/294 done"),
         "{watched}"
     );
 }

@@ -1,5 +1,5 @@
 //! The two-worker localhost harness: a head and two worker processes on loopback run the demo
-//! study (288 variants, 16 references) — once with the real simcore, once with the fake runner
+//! study (294 variants, 18 references) — once with the real simcore, once with the fake runner
 //! whose attempts log shows when each job started; and the demo in process with the maths
 //! library's CPU-specific code masked, to the bit the same.
 
@@ -11,8 +11,8 @@ const EXE: &str = env!("CARGO_BIN_EXE_cafesim-under-test");
 const DEMO: &str = include_str!("../../studies/demo.toml");
 /// The demo study, its results from the fake runner.
 const FAKE_DEMO: &str = concat!(
-    include_str!("../../studies/demo.toml"),
-    "simulator = \"fake\"\n"
+    "simulator = \"fake\"\n",
+    include_str!("../../studies/demo.toml")
 );
 
 #[test]
@@ -33,31 +33,33 @@ fn two_workers_run_the_demo_with_simcore_and_store_every_variant_once() {
     }
     let export = h.export(&data);
     let rows = export.by_key();
-    assert_eq!(export.rows.len(), 288, "one row per variant");
-    assert_eq!(rows.len(), 288);
+    assert_eq!(export.rows.len(), 294, "one row per variant");
+    assert_eq!(rows.len(), 294);
     let sized: Vec<_> = rows
         .values()
         .filter(|r| r["sized_or_inherited"] == "sized")
         .collect();
-    assert_eq!(sized.len(), 16);
-    // Inherited rows carry their reference's sized engine power and mass, to the bit (the
-    // export prints shortest round-trip decimals).
+    assert_eq!(sized.len(), 18);
+    // Inherited rows carry their reference's sized values, to the bit (the export prints
+    // shortest round-trip decimals).
     for r in rows
         .values()
         .filter(|r| r["sized_or_inherited"] == "inherited")
     {
         let reference = &rows[&r["reference"]];
         assert_eq!(reference["sized_or_inherited"], "sized");
-        assert_eq!(
-            r["engine_power_kw"], reference["engine_power_kw"],
-            "{}",
-            r["key"]
-        );
-        assert_eq!(
-            r["engine_mass_kg"], reference["engine_mass_kg"],
-            "{}",
-            r["key"]
-        );
+        // Every sized value: a parallel HEV's or PHEV's machine and battery too.
+        for c in [
+            "engine_power_kw",
+            "engine_mass_kg",
+            "motor_power_kw",
+            "battery_energy_kwh",
+            "battery_power_kw",
+            "battery_mass_kg",
+            "battery_cost_usd",
+        ] {
+            assert_eq!(r[c], reference[c], "{} {c}", r["key"]);
+        }
     }
     // Both workers did work, and the combined figure obeys Eq 3 in every row.
     for w in ["w1", "w2"] {
@@ -95,10 +97,10 @@ fn references_are_stored_before_any_of_their_dependents_starts() {
     let st = head.expect_exit(Duration::from_secs(120));
     assert!(st.success(), "head: {st}\n{}", head.log());
     let rows = h.export(&data).by_key();
-    assert_eq!(rows.len(), 288);
+    assert_eq!(rows.len(), 294);
     let attempts = Attempts::read(&log);
     let starts = attempts.starts_by_key();
-    assert_eq!(starts.len(), 288, "every variant ran");
+    assert_eq!(starts.len(), 294, "every variant ran");
     // The head's own dispatch log: every dependent was dispatched after its reference's commit.
     let key_of: std::collections::HashMap<u64, &str> = attempts
         .lines
@@ -106,7 +108,7 @@ fn references_are_stored_before_any_of_their_dependents_starts() {
         .map(|l| (l.job, l.key.as_str()))
         .collect();
     let sent = dispatches(&head.log());
-    assert!(sent.len() >= 288, "{} dispatches logged", sent.len());
+    assert!(sent.len() >= 294, "{} dispatches logged", sent.len());
     for (job, at) in &sent {
         let r = &rows[key_of[job]];
         if r["sized_or_inherited"] == "inherited" {
@@ -148,7 +150,7 @@ fn results_are_the_same_to_the_bit_with_the_cpu_features_of_the_maths_library_ma
     let _g = serial();
     let h = Harness::new(EXE);
     for (name, text, variants) in [
-        ("demo", DEMO, 288),
+        ("demo", DEMO, 294),
         (
             "stop-start",
             include_str!("../../studies/stop-start.toml"),

@@ -16,8 +16,8 @@ use tonic::Code;
 const EXE: &str = env!("CARGO_BIN_EXE_cafesim-under-test");
 /// The demo study, its results from the fake runner.
 const DEMO: &str = concat!(
-    include_str!("../../studies/demo.toml"),
-    "simulator = \"fake\"\n"
+    "simulator = \"fake\"\n",
+    include_str!("../../studies/demo.toml")
 );
 
 fn hello(name: &str) -> WorkerMessage {
@@ -199,7 +199,7 @@ fn malformed_and_oversized_messages_are_refused_and_the_head_carries_on() {
     let st = head.expect_exit(Duration::from_secs(60));
     assert!(st.success(), "{}", head.log());
     let rows = h.export(&data).by_key();
-    assert_eq!(rows.len(), 288);
+    assert_eq!(rows.len(), 294);
     assert!(rows.values().all(|r| r["worker"] == "w1"));
 }
 

@@ -271,6 +271,15 @@ impl GridTable2 {
         Self { x, y, ny, z }
     }
 
+    /// The smallest and largest node values (the bounds of every interpolated value).
+    pub fn value_range(&self) -> (f64, f64) {
+        self.z
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
+    }
+
     /// First grid.
     pub fn x_grid(&self) -> &Grid {
         &self.x

@@ -4,7 +4,7 @@
 //! power left those limits, and the battery, heat index and energy ledger booked afterwards. The
 //! mild (BISG) and parallel hybrids share it; each decides what it asks the machine for.
 
-use crate::components::battery::{Battery, BatteryState};
+use crate::components::battery::{Battery, BatteryPoint, BatteryState};
 use crate::components::electric_machine::{ElectricMachine, EmHeatState};
 use crate::num;
 use crate::powertrain::StepOut;
@@ -40,20 +40,22 @@ pub struct Limits {
     pub max_discharge_w: f64,
     /// Battery charge power limit (W).
     pub max_charge_w: f64,
+    /// The battery state's quantities the limits were worked out from, for the step.
+    pub point: BatteryPoint,
 }
 
-/// A step served by the machine: its output, the machine's torque, mean speed and electrical
-/// power (positive drawn).
+/// A step served by the machine: the machine's torque, mean speed and electrical power (positive
+/// drawn).
 #[derive(Debug, Clone, Copy)]
 pub struct Served {
-    /// The step's output.
-    pub out: StepOut,
     /// Machine torque (N·m, at the machine).
     pub torque_nm: f64,
     /// Machine speed at the middle of the step (rad/s).
     pub speed_mid_radps: f64,
     /// Machine electrical power (W).
     pub electrical_w: f64,
+    /// The battery state's quantities at the start of the step.
+    pub point: BatteryPoint,
 }
 
 impl Drive<'_> {
@@ -66,9 +68,10 @@ impl Drive<'_> {
         let k = self.ratio;
         let p_acc = self.accessory_w;
         let w_m = w_shaft * k;
+        let point = self.battery.point(battery);
         let (max_dis, max_chg) = (
-            self.battery.max_discharge_power_w(battery),
-            self.battery.max_charge_power_w(battery),
+            self.battery.max_discharge_power_at(battery, &point),
+            self.battery.max_charge_power_at(battery, &point),
         );
         let p_dis = LIMIT_MARGIN * max_dis - p_acc;
         let p_chg = LIMIT_MARGIN * max_chg + p_acc;
@@ -92,6 +95,57 @@ impl Drive<'_> {
             regen_nm: regen,
             max_discharge_w: max_dis,
             max_charge_w: max_chg,
+            point,
+        }
+    }
+
+    /// [`Self::limits`] on one side only: motoring (`motoring`), the generating limit and the
+    /// battery's charge limit left at zero and infinity; or generating, the motoring limit and the
+    /// discharge limit so. For a step whose request has one sign (electric drive: traction, or
+    /// braking), at half the cost.
+    #[inline(always)]
+    pub fn limits_one_side(
+        &self,
+        w_shaft: f64,
+        battery: &BatteryState,
+        heat: f64,
+        motoring: bool,
+    ) -> Limits {
+        let m = self.machine;
+        let k = self.ratio;
+        let p_acc = self.accessory_w;
+        let w_m = w_shaft * k;
+        let point = self.battery.point(battery);
+        if motoring {
+            let max_dis = self.battery.max_discharge_power_at(battery, &point);
+            let p_dis = LIMIT_MARGIN * max_dis - p_acc;
+            let assist = if w_m > 1.0 && p_dis > 0.0 {
+                power_limited_torque(m, w_m, m.max_motor_torque_nm(w_m, heat), p_dis)
+            } else {
+                0.0
+            };
+            Limits {
+                assist_nm: num::max(assist, 0.0) * k,
+                regen_nm: 0.0,
+                max_discharge_w: max_dis,
+                max_charge_w: f64::INFINITY,
+                point,
+            }
+        } else {
+            let max_chg = self.battery.max_charge_power_at(battery, &point);
+            let p_chg = LIMIT_MARGIN * max_chg + p_acc;
+            let regen = if w_m > 1.0 && p_chg > 0.0 {
+                -power_limited_torque(m, w_m, -m.max_regen_torque_nm(w_m, heat), -p_chg)
+            } else {
+                0.0
+            };
+            Limits {
+                assist_nm: 0.0,
+                regen_nm: num::max(regen, 0.0) * k,
+                max_discharge_w: f64::INFINITY,
+                max_charge_w: max_chg,
+                point,
+            }
         }
     }
 
@@ -100,8 +154,9 @@ impl Drive<'_> {
     #[inline(always)]
     pub fn launch_limits(&self, battery: &BatteryState, heat: f64) -> Limits {
         let m = self.machine;
-        let max_dis = self.battery.max_discharge_power_w(battery);
-        let max_chg = self.battery.max_charge_power_w(battery);
+        let point = self.battery.point(battery);
+        let max_dis = self.battery.max_discharge_power_at(battery, &point);
+        let max_chg = self.battery.max_charge_power_at(battery, &point);
         let p_dis = LIMIT_MARGIN * max_dis - self.accessory_w;
         let assist = if p_dis > 0.0 {
             power_limited_torque(m, 1.0, m.max_motor_torque_nm(1.0, heat), p_dis)
@@ -113,20 +168,22 @@ impl Drive<'_> {
             regen_nm: 0.0,
             max_discharge_w: max_dis,
             max_charge_w: max_chg,
+            point,
         }
     }
 
-    /// Runs a step with the machine within `lim`: `step(assist_nm, regen_nm)` runs it from the
-    /// same starting state each time and returns its output and the shaft speed at its end
-    /// (`w_shaft` is the speed at its start). The machine's speed moves within the step (a
-    /// shift, an acceleration), so its electrical power can leave the battery's limits planned at
-    /// the start speed; then the step is run again with the machine's limit cut in proportion
-    /// (the brakes or the engine take the rest), at most a few times.
+    /// Runs a step with the machine within `lim` into `out`: `step(assist_nm, regen_nm, out)`
+    /// runs it from the same starting state each time, writes its output and returns the shaft
+    /// speed at its end (`w_shaft` is the speed at its start). The machine's speed moves within the
+    /// step (a shift, an acceleration), so its electrical power can leave the battery's limits
+    /// planned at the start speed; then the step is run again with the machine's limit cut in
+    /// proportion (the brakes or the engine take the rest), at most a few times.
     #[inline(always)]
-    pub fn serve<F: FnMut(f64, f64) -> (StepOut, f64)>(
+    pub fn serve<F: FnMut(f64, f64, &mut StepOut) -> f64>(
         &self,
         w_shaft: f64,
         lim: Limits,
+        out: &mut StepOut,
         mut step: F,
     ) -> Served {
         let m = self.machine;
@@ -136,7 +193,7 @@ impl Drive<'_> {
         let (mut assist_max, mut regen_max) = (lim.assist_nm, lim.regen_nm);
         let mut tries = 0;
         loop {
-            let (out, w_end) = step(assist_max, regen_max);
+            let w_end = step(assist_max, regen_max, out);
             // The machine's electrical power over the step, at its mean speed.
             let t_m = out.machine_torque_nm / k;
             let w_m_mid = 0.5 * (w_shaft + w_end) * k;
@@ -149,10 +206,10 @@ impl Drive<'_> {
             tries += 1;
             if tries == MAX_TRIES || p_m == 0.0 || (p <= max_dis && -p <= max_chg) {
                 return Served {
-                    out,
                     torque_nm: t_m,
                     speed_mid_radps: w_m_mid,
                     electrical_w: p_m,
+                    point: lim.point,
                 };
             }
             if p > max_dis {
@@ -163,7 +220,7 @@ impl Drive<'_> {
         }
     }
 
-    /// Books a served step of `dt`: the machine's heat index, the battery (machine and
+    /// Books a served step of `dt` into `out`: the machine's heat index, the battery (machine and
     /// accessories), the step's net battery energy (`battery_before_j` already drawn in the step,
     /// a start's) and, with `FULL`, the machine's work and loss, the accessories and the battery
     /// in the ledger.
@@ -171,17 +228,18 @@ impl Drive<'_> {
     pub fn book<const FULL: bool>(
         &self,
         s: Served,
-        battery: &mut BatteryState,
-        heat: &mut EmHeatState,
+        out: &mut StepOut,
+        (battery, heat): (&mut BatteryState, &mut EmHeatState),
         dt: f64,
         battery_before_j: f64,
-    ) -> StepOut {
+    ) {
         let p_acc = self.accessory_w;
-        let mut out = s.out;
         *heat = self
             .machine
             .update_heat(*heat, s.speed_mid_radps, s.torque_nm, dt);
-        let b = self.battery.step(battery, s.electrical_w + p_acc, dt);
+        let b = self
+            .battery
+            .step_at(battery, &s.point, s.electrical_w + p_acc, dt);
         out.battery_j = battery_before_j + b.net_energy_j;
         if FULL {
             let e = &mut out.energy;
@@ -192,7 +250,6 @@ impl Drive<'_> {
             e.battery_terminal_j += b.terminal_power_w * dt;
             e.battery_loss_j += b.loss_power_w * dt;
         }
-        out
     }
 
     /// Draws `electrical_j` from the battery over `duration_s` (a crank or an engine start, before
@@ -226,6 +283,15 @@ impl Drive<'_> {
 /// again with a smaller one, see [`Drive::serve`]).
 #[inline(always)]
 pub fn power_limited_torque(m: &ElectricMachine, w: f64, t_max: f64, p_limit: f64) -> f64 {
+    // A limit above anything the machine can draw or give within its envelope cannot bind.
+    let bound = if t_max >= 0.0 {
+        m.max_electrical_w.0
+    } else {
+        m.max_electrical_w.1
+    };
+    if p_limit.abs() >= bound {
+        return t_max;
+    }
     let p = m.electrical_power_w(w, t_max);
     if p.abs() <= p_limit.abs() {
         return t_max;
@@ -240,5 +306,43 @@ pub fn power_limited_torque(m: &ElectricMachine, w: f64, t_max: f64, p_limit: f6
         t2
     } else {
         t_max
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::power_limited_torque;
+    use crate::catalog::electrification::{ElectrifiedPowertrain, Fleet, Motor};
+    use crate::components::electric_machine::ElectricMachine;
+
+    /// The bounds that let `power_limited_torque` skip its look-ups hold everywhere within the
+    /// envelope, and the torque it gives is the same with and without them.
+    #[test]
+    fn the_electrical_power_bounds_hold_within_the_envelope() {
+        for (fleet, p, kw) in [
+            (Fleet::LightDuty, ElectrifiedPowertrain::MildBisg, None),
+            (
+                Fleet::Hdpuv,
+                ElectrifiedPowertrain::ParallelHev,
+                Some(38.6e3),
+            ),
+        ] {
+            let m = ElectricMachine::from_catalog(fleet, p, Motor::Motor1, kw).unwrap();
+            let (up, down) = m.max_electrical_w;
+            for i in 0..=200 {
+                let w = m.max_speed_radps * 1.05 * i as f64 / 200.0;
+                let t_max = m.peak_motor_torque_nm(w);
+                for j in 0..=100 {
+                    let t = t_max * (2.0 * j as f64 / 100.0 - 1.0);
+                    let e = m.electrical_power_w(w, t);
+                    assert!(e <= up && e >= -down, "{p}: {e} W at {w} rad/s, {t} N·m");
+                }
+                if w > 1.0 {
+                    // A limit at the bound returns the envelope's torque, as the search would.
+                    assert_eq!(power_limited_torque(&m, w, t_max, up), t_max);
+                    assert_eq!(power_limited_torque(&m, w, -t_max, -down), -t_max);
+                }
+            }
+        }
     }
 }

@@ -283,7 +283,8 @@ impl Prepared<'_> {
         let preferred = if w_e > 1.0 { p_pref / w_e } else { 0.0 };
         let before = st.conv;
         let conv = &mut st.conv;
-        let served = drive.serve(w_e, lim, |assist_max, regen_max| {
+        let mut out = StepOut::default();
+        let served = drive.serve(w_e, lim, &mut out, |assist_max, regen_max, out| {
             let env_m = StepEnv {
                 // The accessories are on the bus: the engine carries none of them.
                 engine_extra_load_w: -p_acc,
@@ -297,18 +298,19 @@ impl Prepared<'_> {
                 ..*env
             };
             *conv = before;
-            let out = self.conv.step::<FULL>(conv, demand, &env_m);
-            (out, out.engine_speed_radps)
+            *out = self.conv.step::<FULL>(conv, demand, &env_m);
+            out.engine_speed_radps
         });
-        if served.out.v_next > 0.0 {
+        if out.v_next > 0.0 {
             st.moved = true;
         }
         drive.book::<FULL>(
             served,
-            &mut st.battery,
-            &mut st.heat,
+            &mut out,
+            (&mut st.battery, &mut st.heat),
             env.dt,
             battery_before_j,
-        )
+        );
+        out
     }
 }

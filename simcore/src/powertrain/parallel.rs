@@ -262,7 +262,7 @@ impl Prepared<'_> {
         demand: Demand,
         env: &StepEnv,
     ) -> StepOut {
-        let wanted = self.engine_wanted(st, demand, env);
+        let (wanted, side) = self.engine_wanted(st, demand, env);
         let out = match (st.engine_on, wanted) {
             (true, true) => {
                 st.on_s += env.dt;
@@ -272,7 +272,7 @@ impl Prepared<'_> {
                 // The clutch opens; the engine's kinetic energy goes into its own friction.
                 st.engine_on = false;
                 let w_e = st.conv.w_e;
-                let mut out = self.electric::<FULL>(st, demand, env);
+                let mut out = self.electric::<FULL>(st, demand, env, side);
                 if FULL {
                     let ke = 0.5 * self.pt.j_engine_kgm2 * w_e * w_e;
                     let e = &mut out.energy;
@@ -282,7 +282,7 @@ impl Prepared<'_> {
                 }
                 out
             }
-            (false, false) => self.electric::<FULL>(st, demand, env),
+            (false, false) => self.electric::<FULL>(st, demand, env, side),
             (false, true) => self.start::<FULL>(st, demand, env),
         };
         if st.depleting && st.battery.soc <= self.pt.cs_target {
@@ -308,11 +308,19 @@ impl Prepared<'_> {
         ((st.battery.soc - self.pt.cs_target) / self.pt.cs_half_band).clamp(-1.0, 1.0)
     }
 
-    /// Whether the engine runs in this step.
+    /// Whether the engine runs in this step, and the sign of the machine's torque in electric
+    /// drive where the demand fixes it (`Some(true)` motoring: accelerating or holding speed
+    /// against the road; `Some(false)` generating: no wheel power asked for; `None` either: a
+    /// gentle deceleration, which the road load may or may not exceed).
     #[inline(always)]
-    fn engine_wanted(&self, st: &ParallelState, demand: Demand, env: &StepEnv) -> bool {
+    fn engine_wanted(
+        &self,
+        st: &ParallelState,
+        demand: Demand,
+        env: &StepEnv,
+    ) -> (bool, Option<bool>) {
         let a = match demand {
-            Demand::FullThrottle => return true,
+            Demand::FullThrottle => return (true, Some(true)),
             Demand::Acceleration(a) => a,
         };
         let v = env.v;
@@ -322,51 +330,57 @@ impl Prepared<'_> {
             ch.drag_force(v) + self.body.wheel.rolling_force(v, ch.mass_kg, cos_g) + f_grade;
         let v_mid = num::max(v + 0.5 * a * env.dt, 0.0);
         let p_wheel = (ch.mass_kg * a + f_road) * v_mid;
-        if p_wheel <= 0.0 || (v == 0.0 && a <= 0.0) {
-            return false;
+        if p_wheel <= 0.0 {
+            return (false, Some(false));
         }
+        let side = if a >= 0.0 { Some(true) } else { None };
         let pt = self.pt;
         if st.depleting {
             let p_batt = LIMIT_MARGIN * pt.battery.max_discharge_power_w(&st.battery)
                 - self.body.accessories.power_w;
             let threshold = CD_EV_SHARE * num::min(pt.machine.peak_power_w, p_batt);
-            return if st.engine_on {
+            let on = if st.engine_on {
                 p_wheel > ENGINE_OFF_HYSTERESIS * threshold
             } else {
                 p_wheel > threshold
             };
+            return (on, side);
         }
         let x = self.soc_error(st);
         let threshold = EV_POWER_SHARE * pt.machine.peak_power_w * (1.0 + x);
-        if st.engine_on {
+        let on = if st.engine_on {
             st.on_s < MIN_ENGINE_ON_S
                 || v > EV_MAX_SPEED_MPS
                 || p_wheel > ENGINE_OFF_HYSTERESIS * threshold
         } else {
             v > EV_MAX_SPEED_MPS || p_wheel > threshold
-        }
+        };
+        (on, side)
     }
 
-    /// Electric drive: the clutch open, the machine alone on the shaft.
+    /// Electric drive: the clutch open, the machine alone on the shaft; `side` the sign of its
+    /// torque where the demand fixes it (see [`Self::engine_wanted`]).
     #[inline(always)]
     fn electric<const FULL: bool>(
         &self,
         st: &mut ParallelState,
         demand: Demand,
         env: &StepEnv,
+        side: Option<bool>,
     ) -> StepOut {
         let drive = self.drive();
         let w = st.conv.w_e;
         let heat = st.heat.heat_index();
-        let lim = if w > 1.0 {
-            drive.limits(w, &st.battery, heat)
-        } else {
-            drive.launch_limits(&st.battery, heat)
+        let lim = match side {
+            _ if w <= 1.0 => drive.launch_limits(&st.battery, heat),
+            Some(motoring) => drive.limits_one_side(w, &st.battery, heat, motoring),
+            None => drive.limits(w, &st.battery, heat),
         };
         let j_rotor = self.pt.machine.inertia_kgm2;
         let before = st.conv;
         let conv = &mut st.conv;
-        let served = drive.serve(w, lim, |assist_max, regen_max| {
+        let mut out = StepOut::default();
+        let served = drive.serve(w, lim, &mut out, |assist_max, regen_max, out| {
             let m = CrankMachine {
                 assist_max_nm: assist_max,
                 regen_max_nm: regen_max,
@@ -375,10 +389,17 @@ impl Prepared<'_> {
                 rotor_inertia_kgm2: j_rotor,
             };
             *conv = before;
-            let out = self.conv.step_decoupled::<FULL>(conv, demand, env, &m);
-            (out, conv.w_e)
+            *out = self.conv.step_decoupled::<FULL>(conv, demand, env, &m);
+            conv.w_e
         });
-        drive.book::<FULL>(served, &mut st.battery, &mut st.heat, env.dt, 0.0)
+        drive.book::<FULL>(
+            served,
+            &mut out,
+            (&mut st.battery, &mut st.heat),
+            env.dt,
+            0.0,
+        );
+        out
     }
 
     /// The engine started by the clutch and the machine (see the module documentation), then the
@@ -476,7 +497,8 @@ impl Prepared<'_> {
         };
         let before = st.conv;
         let conv = &mut st.conv;
-        let served = drive.serve(w_e, lim, |assist_max, regen_max| {
+        let mut out = StepOut::default();
+        let served = drive.serve(w_e, lim, &mut out, |assist_max, regen_max, out| {
             let env_m = StepEnv {
                 engine_extra_load_w: -p_acc,
                 crank_machine: Some(CrankMachine {
@@ -489,16 +511,17 @@ impl Prepared<'_> {
                 ..*env
             };
             *conv = before;
-            let out = self.conv.step::<FULL>(conv, demand, &env_m);
-            (out, out.engine_speed_radps)
+            *out = self.conv.step::<FULL>(conv, demand, &env_m);
+            out.engine_speed_radps
         });
         drive.book::<FULL>(
             served,
-            &mut st.battery,
-            &mut st.heat,
+            &mut out,
+            (&mut st.battery, &mut st.heat),
             env.dt,
             battery_before_j,
-        )
+        );
+        out
     }
 }
 

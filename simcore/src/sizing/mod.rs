@@ -419,6 +419,20 @@ pub fn size_engine(spec: &VehicleSpec, base: &Path) -> Result<SizingResult> {
     }
 }
 
+/// Sizes a vehicle as its reference job does: the engine ([`size_engine`]), and for a parallel
+/// hybrid or plug-in its machine and battery with it ([`parallel::size_parallel`]).
+pub fn size_vehicle(
+    spec: &VehicleSpec,
+    base: &Path,
+) -> Result<(SizingResult, Option<parallel::ElectricSizing>)> {
+    if spec.parallel().is_some() {
+        let (r, e) = parallel::size_parallel(spec, base)?;
+        Ok((r, Some(e)))
+    } else {
+        Ok((size_engine(spec, base)?, None))
+    }
+}
+
 /// A searched floor always answers the loop's questions; this error cannot occur.
 fn unreachable_floor() -> Error {
     Error::Sizing {

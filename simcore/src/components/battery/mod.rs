@@ -46,7 +46,7 @@ pub use catalog::{
     branch_ratios, lfp_cell_ocv, model_of, nmc_cell_ocv, pack_r0_ohm, CellData, BATPAC_PULSE_S,
     BATPAC_RATING_SOC, BATPAC_VOLTAGE_FRACTION_OF_OCV,
 };
-pub use step::{BatteryState, BatteryStep, PowerLimit};
+pub use step::{BatteryPoint, BatteryState, BatteryStep, PowerLimit};
 
 /// Component name used in errors.
 const COMPONENT: &str = "battery";
@@ -320,7 +320,13 @@ pub struct Battery {
     /// OCV integrated over charge across the SOC window (J), and over the whole SOC range.
     usable_energy_j: f64,
     total_energy_j: f64,
+    /// The branches' decay `e^{−dt/τ}` over a step of [`DECAY_DT_S`], worked out once.
+    decay: [f64; 2],
+    decay_dt_s: f64,
 }
+
+/// The step whose branch decay a pack keeps worked out (s): the cycles' 0.1 s.
+const DECAY_DT_S: f64 = 0.1;
 
 impl Battery {
     /// Validates the parameters and builds the pack's tables.
@@ -352,7 +358,10 @@ impl Battery {
         let usable_energy_j =
             ocv_charge_integral(&ocv, params.soc_min, params.soc_max) * capacity_c;
         let total_energy_j = ocv_charge_integral(&ocv, 0.0, 1.0) * capacity_c;
+        let decay = branches.map(|b| (-DECAY_DT_S / b.time_constant_s).exp());
         Ok(Self {
+            decay,
+            decay_dt_s: DECAY_DT_S,
             n_branches: params.model.rc_branches(),
             min_voltage_v: params.cell_min_voltage_v * ns,
             max_voltage_v: params.cell_max_voltage_v * ns,

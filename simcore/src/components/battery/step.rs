@@ -26,6 +26,19 @@ impl BatteryState {
     }
 }
 
+/// The quantities of a battery state at its SOC ([`Battery::point`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BatteryPoint {
+    /// Open-circuit voltage (V).
+    pub voc: f64,
+    /// `V_oc − V_p` (V).
+    pub e: f64,
+    /// Discharge resistance R0 (Ω).
+    pub r_discharge: f64,
+    /// Charge resistance R0 (Ω).
+    pub r_charge: f64,
+}
+
 /// Which limit, if any, cut the requested power of a step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PowerLimit {
@@ -77,18 +90,35 @@ impl Battery {
         v
     }
 
+    /// The quantities of a state the limits and the step read: the OCV, `E = V_oc − V_p` and the
+    /// resistances at its SOC, looked up once (a step's limits and the step itself share them).
+    #[inline]
+    pub fn point(&self, st: &BatteryState) -> BatteryPoint {
+        let voc = self.ocv.at(st.soc);
+        BatteryPoint {
+            voc,
+            e: voc - self.polarization_voltage_v(st),
+            r_discharge: self.r0_discharge.at(st.soc),
+            r_charge: self.r0_charge.at(st.soc),
+        }
+    }
+
     /// Largest terminal power (W) the pack can give in this state: zero at or below the SOC
     /// window's minimum; otherwise the power at the lowest allowed terminal voltage (the cell
     /// minimum × Ns, or [`BatteryParams::min_voltage_fraction_of_ocv`](super::BatteryParams) of
     /// the OCV if higher), or the quadratic's vertex `E²/(4 R0)` (`E = V_oc − V_p`) when that
     /// voltage is below `E/2`.
     pub fn max_discharge_power_w(&self, st: &BatteryState) -> f64 {
+        self.max_discharge_power_at(st, &self.point(st))
+    }
+
+    /// [`Self::max_discharge_power_w`] with the state's [`Self::point`] given.
+    #[inline]
+    pub fn max_discharge_power_at(&self, st: &BatteryState, pt: &BatteryPoint) -> f64 {
         if st.soc.is_nan() || st.soc <= self.params.soc_min {
             return 0.0;
         }
-        let voc = self.ocv.at(st.soc);
-        let e = voc - self.polarization_voltage_v(st);
-        let r = self.r0_discharge.at(st.soc);
+        let (voc, e, r) = (pt.voc, pt.e, pt.r_discharge);
         let v_floor = self
             .min_voltage_v
             .max(self.params.min_voltage_fraction_of_ocv * voc);
@@ -105,15 +135,21 @@ impl Battery {
     /// SOC window's maximum; otherwise the power at the cell maximum voltage × Ns,
     /// `V_max (V_max − E) / R0`.
     pub fn max_charge_power_w(&self, st: &BatteryState) -> f64 {
+        self.max_charge_power_at(st, &self.point(st))
+    }
+
+    /// [`Self::max_charge_power_w`] with the state's [`Self::point`] given.
+    #[inline]
+    pub fn max_charge_power_at(&self, st: &BatteryState, pt: &BatteryPoint) -> f64 {
         if st.soc.is_nan() || st.soc >= self.params.soc_max {
             return 0.0;
         }
-        let e = self.ocv.at(st.soc) - self.polarization_voltage_v(st);
+        let e = pt.e;
         let v_max = self.max_voltage_v;
         if e >= v_max {
             0.0
         } else {
-            v_max * (v_max - e) / self.r0_charge.at(st.soc)
+            v_max * (v_max - e) / pt.r_charge
         }
     }
 
@@ -126,6 +162,19 @@ impl Battery {
     /// exact solution of Eq 41, `I_p ← I + (I_p − I) e^{−dt/τ}`, and SOC falls by `I dt / Q`
     /// (Eq 42-43). A `dt_s` that is not finite and positive is taken as zero (no change of state).
     pub fn step(&self, st: &mut BatteryState, terminal_power_w: f64, dt_s: f64) -> BatteryStep {
+        let pt = self.point(st);
+        self.step_at(st, &pt, terminal_power_w, dt_s)
+    }
+
+    /// [`Self::step`] with the start-of-step state's [`Self::point`] given.
+    #[inline]
+    pub fn step_at(
+        &self,
+        st: &mut BatteryState,
+        pt: &BatteryPoint,
+        terminal_power_w: f64,
+        dt_s: f64,
+    ) -> BatteryStep {
         let dt = if dt_s.is_finite() && dt_s > 0.0 {
             dt_s
         } else {
@@ -134,26 +183,25 @@ impl Battery {
         let (p, limit) = if !terminal_power_w.is_finite() {
             (0.0, PowerLimit::NotFinite)
         } else if terminal_power_w > 0.0 {
-            let max = self.max_discharge_power_w(st);
+            let max = self.max_discharge_power_at(st, pt);
             if terminal_power_w > max {
                 (max, PowerLimit::Discharge)
             } else {
                 (terminal_power_w, PowerLimit::None)
             }
         } else {
-            let max = self.max_charge_power_w(st);
+            let max = self.max_charge_power_at(st, pt);
             if -terminal_power_w > max {
                 (-max, PowerLimit::Charge)
             } else {
                 (terminal_power_w, PowerLimit::None)
             }
         };
-        let voc = self.ocv.at(st.soc);
-        let e = voc - self.polarization_voltage_v(st);
+        let (voc, e) = (pt.voc, pt.e);
         let r = if p >= 0.0 {
-            self.r0_discharge.at(st.soc)
+            pt.r_discharge
         } else {
-            self.r0_charge.at(st.soc)
+            pt.r_charge
         };
         // The limits keep the discriminant non-negative; `max` takes off a rounding residue at
         // the vertex.
@@ -166,7 +214,11 @@ impl Battery {
         };
         let vt = e - r * current;
         for k in 0..self.n_branches {
-            let a = (-dt / self.branches[k].time_constant_s).exp();
+            let a = if dt == self.decay_dt_s {
+                self.decay[k]
+            } else {
+                (-dt / self.branches[k].time_constant_s).exp()
+            };
             st.polarization_a[k] = current + (st.polarization_a[k] - current) * a;
         }
         let dq = current * dt;

@@ -269,6 +269,10 @@ pub struct ElectricMachine {
     pub regen: bool,
     /// The scaled loss map.
     pub loss: LossMap,
+    /// Bounds of the electrical power's magnitude anywhere within the torque envelope (W):
+    /// motoring `P_peak + max loss`, generating `P_peak − min(min loss, 0)` (the map interpolates
+    /// between its nodes, so no value passes them).
+    pub max_electrical_w: (f64, f64),
     /// `1 / torque_ratio`.
     continuous_fraction: f64,
     /// `0.3 / τ` (Eq 52), per second.
@@ -290,7 +294,10 @@ impl ElectricMachine {
             max_speed,
             p.peak_efficiency,
         )?;
+        let (loss_lo, loss_hi) = loss.table.value_range();
+        let max_electrical_w = (p.peak_power_w + loss_hi, p.peak_power_w - loss_lo.min(0.0));
         Ok(Self {
+            max_electrical_w,
             map: p.map,
             peak_power_w: p.peak_power_w,
             peak_torque_nm: peak_torque,
