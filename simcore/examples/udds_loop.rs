@@ -1,6 +1,7 @@
-//! Runs the midsize example over the UDDS `N` times (default 500) and prints the time per cycle:
-//! a steady workload for profilers (`N=10 valgrind --tool=callgrind target/release/examples/udds_loop`
-//! counts instructions, which do not vary with the machine's load the way wall-clock time does).
+//! Runs an example vehicle (`VEHICLE`, default `midsize_base.toml` of `examples/`) over the UDDS `N`
+//! times (default 500) and prints the time per cycle: a steady workload for profilers
+//! (`N=10 valgrind --tool=callgrind target/release/examples/udds_loop` counts instructions, which
+//! do not vary with the machine's load the way wall-clock time does).
 
 use std::path::Path;
 
@@ -10,7 +11,8 @@ use simcore::vehicle::{build, VehicleSpec};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
-    let spec = VehicleSpec::from_path(&dir.join("midsize_base.toml"))?;
+    let file = std::env::var("VEHICLE").unwrap_or_else(|_| "midsize_base.toml".into());
+    let spec = VehicleSpec::from_path(&dir.join(file))?;
     let veh = build(&spec, &dir)?;
     let cyc = DriveCycle::builtin(BuiltinCycle::Udds).resample(0.1)?;
     let n: usize = std::env::var("N")

@@ -168,6 +168,18 @@ fn a_plug_in_names_its_range_design_and_a_hybrid_has_none() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("powertrain.motor_power_kw"), "{e}");
+    // A plug-in without a battery: no energy, or a pack without its cells.
+    let e = parse("parallel_phev", "aer_mi = 20\nbattery_energy_kwh = 0.0\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("powertrain.battery_energy_kwh"), "{e}");
+    let e = parse(
+        "parallel_phev",
+        "aer_mi = 20\n[powertrain.battery]\nmodel = \"high_energy\"\ncells_in_series = 0\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("cells_in_parallel"), "{e}");
     assert!(parse("parallel_phev", "aer_mi = 50\n").is_ok());
     // The plug-in test refuses a vehicle that is not a plug-in.
     let hev = build(&parse("parallel_hev", "").unwrap(), &examples()).unwrap();

@@ -309,6 +309,9 @@ pub struct Battery {
     /// Pack R0 on discharge and on charge against SOC (Ω).
     r0_discharge: Table1,
     r0_charge: Table1,
+    /// Both resistances when neither varies with SOC (the catalog's packs): the step's look-ups
+    /// skipped, the same values.
+    r0_constant: Option<(f64, f64)>,
     /// Pack RC branches; only the first `n_branches` are used.
     branches: [PackBranch; 2],
     n_branches: usize,
@@ -359,6 +362,11 @@ impl Battery {
             ocv_charge_integral(&ocv, params.soc_min, params.soc_max) * capacity_c;
         let total_energy_j = ocv_charge_integral(&ocv, 0.0, 1.0) * capacity_c;
         let decay = branches.map(|b| (-DECAY_DT_S / b.time_constant_s).exp());
+        let constant = |t: &Table1| {
+            let v = t.values();
+            v.iter().all(|x| *x == v[0]).then_some(v[0])
+        };
+        let r0_constant = constant(&r0_discharge).zip(constant(&r0_charge));
         Ok(Self {
             decay,
             decay_dt_s: DECAY_DT_S,
@@ -369,6 +377,7 @@ impl Battery {
             ocv,
             r0_discharge,
             r0_charge,
+            r0_constant,
             branches,
             capacity_c,
             usable_energy_j,

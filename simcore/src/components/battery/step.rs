@@ -95,11 +95,15 @@ impl Battery {
     #[inline]
     pub fn point(&self, st: &BatteryState) -> BatteryPoint {
         let voc = self.ocv.at(st.soc);
+        let (r_discharge, r_charge) = match self.r0_constant {
+            Some(r) => r,
+            None => (self.r0_discharge.at(st.soc), self.r0_charge.at(st.soc)),
+        };
         BatteryPoint {
             voc,
             e: voc - self.polarization_voltage_v(st),
-            r_discharge: self.r0_discharge.at(st.soc),
-            r_charge: self.r0_charge.at(st.soc),
+            r_discharge,
+            r_charge,
         }
     }
 
