@@ -103,7 +103,7 @@ fn the_soc_stays_in_its_window() {
     let slack = 300.0 * dt / m.battery.capacity_c();
     let pt = v.powertrain.prepare(&v.body);
     for (start, accel) in [(hi - 1e-4, -3.0), (lo + 1e-4, 2.5)] {
-        let mut st = v.powertrain.initial_state_at_soc(start);
+        let mut st = v.powertrain.initial_state_at_soc(start, false);
         let mut speed = if accel < 0.0 { mph_to_mps(60.0) } else { 0.0 };
         if accel < 0.0 {
             st = v.powertrain.state_at_speed(&v.body, speed);

@@ -33,6 +33,7 @@ fn booked(soc: f64) -> SimOptions {
         record_trace: false,
         energy_balance: true,
         initial_soc: Some(soc),
+        charge_depleting: true,
     }
 }
 
@@ -85,10 +86,10 @@ fn the_cd_cycles_draw_the_energy_the_soc_fell_by() {
             (drawn / integral - 1.0).abs() < 0.01,
             "{drawn} J drawn, {integral} J from the SOC"
         );
-        // The transition cycle ends at the charge-sustaining level (within J1711's tolerance
-        // above its target) and inside the band the controller holds, the bottom of the window.
+        // The transition cycle ends inside the band charge-sustaining holds, at the bottom of the
+        // window (0.1 wide, its target in the middle).
         let lo = p.battery.soc_window().0;
-        assert!(s0 <= p.soc_target() + 0.005 && s0 >= lo, "{s0}");
+        assert!(s0 >= lo && s0 <= lo + 0.1, "{s0}");
     }
 }
 

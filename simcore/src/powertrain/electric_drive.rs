@@ -4,7 +4,7 @@
 //! power left those limits, and the battery, heat index and energy ledger booked afterwards. The
 //! mild (BISG) and parallel hybrids share it; each decides what it asks the machine for.
 
-use crate::components::battery::{Battery, BatteryPoint, BatteryState};
+use crate::components::battery::{Battery, BatteryPoint, BatteryState, PowerLimit};
 use crate::components::electric_machine::{ElectricMachine, EmHeatState};
 use crate::num;
 use crate::powertrain::StepOut;
@@ -204,7 +204,7 @@ impl Drive<'_> {
             };
             let p = p_m + p_acc;
             tries += 1;
-            if tries == MAX_TRIES || p_m == 0.0 || (p <= max_dis && -p <= max_chg) {
+            if p_m == 0.0 || (p <= max_dis && -p <= max_chg) {
                 return Served {
                     torque_nm: t_m,
                     speed_mid_radps: w_m_mid,
@@ -212,7 +212,10 @@ impl Drive<'_> {
                     point: lim.point,
                 };
             }
-            if p > max_dis {
+            if tries == MAX_TRIES - 1 {
+                // Still outside after the cuts: the last run without the machine.
+                (assist_max, regen_max) = (0.0, 0.0);
+            } else if p > max_dis {
                 assist_max *= num::max((max_dis - p_acc) / p_m, 0.0) * LIMIT_MARGIN;
             } else {
                 regen_max *= num::max((max_chg + p_acc) / -p_m, 0.0) * LIMIT_MARGIN;
@@ -242,10 +245,17 @@ impl Drive<'_> {
             .step_at(battery, &s.point, s.electrical_w + p_acc, dt);
         out.battery_j = battery_before_j + b.net_energy_j;
         if FULL {
+            // The accessories take what the battery gave beyond the machine: all they ask unless
+            // the battery, at its limit with the machine off, could not give it.
+            let acc_w = if b.limit == PowerLimit::None {
+                p_acc
+            } else {
+                b.terminal_power_w - s.electrical_w
+            };
             let e = &mut out.energy;
             e.machine_work_j += out.machine_work_j;
             e.machine_loss_j += s.electrical_w * dt - out.machine_work_j;
-            e.electrical_accessory_j += p_acc * dt;
+            e.electrical_accessory_j += acc_w * dt;
             e.battery_internal_j += b.net_energy_j;
             e.battery_terminal_j += b.terminal_power_w * dt;
             e.battery_loss_j += b.loss_power_w * dt;

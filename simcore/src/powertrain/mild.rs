@@ -78,10 +78,7 @@ impl MildState {
         self.conv.same_bits(&o.conv)
             && self.engine_on == o.engine_on
             && self.moved == o.moved
-            && b(self.battery.soc, o.battery.soc)
-            && b(self.battery.polarization_a[0], o.battery.polarization_a[0])
-            && b(self.battery.polarization_a[1], o.battery.polarization_a[1])
-            && b(self.battery.net_charge_c, o.battery.net_charge_c)
+            && self.battery.same_bits(&o.battery)
             && b(self.heat.index, o.heat.index)
     }
 }

@@ -272,11 +272,16 @@ impl Powertrain {
     }
 
     /// Initial state at standstill with the traction battery at `soc` (a hybrid's charge-sustaining
-    /// runs start where the previous one ended); a powertrain without one ignores it.
-    pub fn initial_state_at_soc(&self, soc: f64) -> PowertrainState {
+    /// runs start where the previous one ended), a plug-in charge-depleting when `depleting` and
+    /// the SOC is above its charge-sustaining level; a powertrain without a battery ignores both.
+    pub fn initial_state_at_soc(&self, soc: f64, depleting: bool) -> PowertrainState {
         match self {
             Powertrain::MildBisg(m) => PowertrainState::MildBisg(m.initial_state(Some(soc))),
-            Powertrain::Parallel(p) => PowertrainState::Parallel(p.initial_state(Some(soc))),
+            Powertrain::Parallel(p) => {
+                let mut st = p.initial_state(Some(soc));
+                st.depleting &= depleting;
+                PowertrainState::Parallel(st)
+            }
             _ => self.initial_state(),
         }
     }
@@ -325,6 +330,10 @@ pub trait StepModel: Copy {
     fn same_bits(a: &Self::State, b: &Self::State) -> bool;
     /// The traction battery's SOC, where there is one.
     fn soc(st: &Self::State) -> Option<f64>;
+    /// A plug-in hybrid still charge-depleting.
+    fn depleting(_st: &Self::State) -> bool {
+        false
+    }
 }
 
 impl StepModel for conventional::Prepared<'_> {
@@ -400,6 +409,9 @@ impl StepModel for parallel::Prepared<'_> {
     }
     fn soc(st: &ParallelState) -> Option<f64> {
         Some(st.battery.soc)
+    }
+    fn depleting(st: &ParallelState) -> bool {
+        st.depleting
     }
 }
 

@@ -14,7 +14,7 @@
 //!     [`EV_POWER_SHARE`] of the machine's peak power, scaled by the SOC (twice it at the top of
 //!     the charge-sustaining band, none at its bottom) and below [`EV_MAX_SPEED_MPS`]; the engine
 //!     stays on until the demand falls under [`ENGINE_OFF_HYSTERESIS`] of the threshold and it
-//!     has run [`MIN_ENGINE_ON_S`];
+//!     has run [`MIN_ENGINE_ON_S`] (coasting and braking too, unless the vehicle stops);
 //!   - charge-depleting (a plug-in above its charge-sustaining SOC): electric at every speed
 //!     while the machine and battery can give the demand ([`CD_EV_SHARE`] of their power); the
 //!     engine only for what they cannot;
@@ -25,11 +25,13 @@
 //!   shaft, its rotor's inertia with it.
 //! - **Engine start** (Figure 54): the clutch closes on the turning shaft and slips while the
 //!   engine comes up to the shaft's speed; the machine adds the clutch torque to its own (the
-//!   report's torque intervention). Over [`START_DURATION_S`] at constant clutch torque from a
+//!   report's torque intervention). Over [`START_DURATION_S`] (longer when the machine's torque or
+//!   the battery's power cannot give the clutch torque that takes) at constant clutch torque from a
 //!   shaft at constant speed ω, the machine gives `J·ω² + T_f·ω·τ` of work: half of `J·ω²` is the
 //!   engine's kinetic energy, the other half and half of the friction work is the clutch's slip
 //!   loss, the rest the engine's motoring work (`T_f`, the closed-throttle torque at half the
-//!   speed). Below idle speed the machine cranks the engine to idle, as a stop-start does.
+//!   speed). Below idle speed the machine cranks the engine and the shaft to idle, as a stop-start
+//!   does. When it cannot overcome the engine's drag at all, the engine stays off.
 //! - **Engine running**: the conventional driveline with the machine on its crank at ratio 1
 //!   ([`CrankMachine`]); charge-sustaining as the BISG ([`super::mild::CS_POWER_FRACTION`]: the
 //!   machine's preferred power proportional to the SOC's distance from the target); in
@@ -50,7 +52,7 @@ use crate::components::engine::{Engine, EngineState};
 use crate::interp::Table1;
 use crate::num;
 use crate::powertrain::conventional::{self, ConvState, Conventional};
-use crate::powertrain::electric_drive::{Drive, LIMIT_MARGIN};
+use crate::powertrain::electric_drive::{power_limited_torque, Drive, LIMIT_MARGIN};
 use crate::powertrain::mild::CS_POWER_FRACTION;
 use crate::powertrain::stop_start::{book_crank, restarted, CrankEnergy};
 use crate::powertrain::{Body, CrankMachine, Demand, EnergyLedger, StepEnv, StepOut};
@@ -141,10 +143,7 @@ impl ParallelState {
             && self.engine_on == o.engine_on
             && b(self.on_s, o.on_s)
             && self.depleting == o.depleting
-            && b(self.battery.soc, o.battery.soc)
-            && b(self.battery.polarization_a[0], o.battery.polarization_a[0])
-            && b(self.battery.polarization_a[1], o.battery.polarization_a[1])
-            && b(self.battery.net_charge_c, o.battery.net_charge_c)
+            && self.battery.same_bits(&o.battery)
             && b(self.heat.index, o.heat.index)
     }
 }
@@ -160,6 +159,14 @@ impl Parallel {
         plug_in: bool,
     ) -> crate::error::Result<Self> {
         let j = conv.engine.inertia_kgm2;
+        // From rest the machine cranks the engine and the shaft it turns (its rotor, a torque
+        // converter's impeller) to idle.
+        let j_crank = j
+            + machine.inertia_kgm2
+            + conv
+                .converter
+                .as_ref()
+                .map_or(0.0, |c| c.impeller_inertia_kgm2);
         let (lo, hi) = battery.soc_window();
         let (cs_target, cs_half_band) = if plug_in {
             let band = num::min(PLUG_IN_CS_BAND, hi - lo);
@@ -168,17 +175,18 @@ impl Parallel {
             (0.5 * (lo + hi), 0.5 * (hi - lo))
         };
         let p_max = battery.max_discharge_power_w(&BatteryState::at_rest(cs_target));
-        let crank = CrankEnergy::integrate(&conv, &machine, 1.0, j, p_max).ok_or_else(|| {
-            crate::error::Error::param(
-                "powertrain",
-                "machine",
-                format!(
-                    "a {:.1} kW machine on a {:.1} kW battery cannot crank this engine to idle",
-                    machine.peak_power_w / 1000.0,
-                    p_max / 1000.0
-                ),
-            )
-        })?;
+        let crank =
+            CrankEnergy::integrate(&conv, &machine, 1.0, j_crank, p_max).ok_or_else(|| {
+                crate::error::Error::param(
+                    "powertrain",
+                    "machine",
+                    format!(
+                        "a {:.1} kW machine on a {:.1} kW battery cannot crank this engine to idle",
+                        machine.peak_power_w / 1000.0,
+                        p_max / 1000.0
+                    ),
+                )
+            })?;
         let best_torque = best_efficiency_torque(&conv.engine)?;
         Ok(Self {
             best_torque,
@@ -331,7 +339,11 @@ impl Prepared<'_> {
         let v_mid = num::max(v + 0.5 * a * env.dt, 0.0);
         let p_wheel = (ch.mass_kg * a + f_road) * v_mid;
         if p_wheel <= 0.0 {
-            return (false, Some(false));
+            // Coasting or braking: electric (the clutch open), but an engine just started runs
+            // its shortest time unless the vehicle stops. Accelerating down a grade, the
+            // driveline's rotating mass may still ask for torque: either sign.
+            let on = st.engine_on && st.on_s < MIN_ENGINE_ON_S && v > 0.0;
+            return (on, if a > 0.0 { None } else { Some(false) });
         }
         let side = if a >= 0.0 { Some(true) } else { None };
         let pt = self.pt;
@@ -433,19 +445,21 @@ impl Prepared<'_> {
             }
             net
         } else {
-            st.conv.eng = EngineState::default();
             let j = pt.j_engine_kgm2;
             let m = &*pt.machine;
             let t_f = -pt.conv.engine.ctt_torque(num::max(0.5 * w_s, idle));
-            let t_c = num::min(
-                j * w_s / START_DURATION_S + t_f,
-                m.peak_motor_torque_nm(w_s),
-            );
-            let tau = if t_c > t_f {
-                j * w_s / (t_c - t_f)
-            } else {
-                START_DURATION_S
-            };
+            // The clutch torque the machine can add, within its peak torque and what the battery
+            // gives beyond the accessories.
+            let p_dis =
+                LIMIT_MARGIN * pt.battery.max_discharge_power_w(&st.battery) - drive.accessory_w;
+            let t_avail = power_limited_torque(m, w_s, m.peak_motor_torque_nm(w_s), p_dis);
+            let t_c = num::min(j * w_s / START_DURATION_S + t_f, t_avail);
+            if t_c <= t_f {
+                // The machine cannot bring the engine up to the shaft's speed: it stays off.
+                return self.electric::<FULL>(st, demand, env, None);
+            }
+            st.conv.eng = EngineState::default();
+            let tau = j * w_s / (t_c - t_f);
             let mech = t_c * w_s * tau;
             let elec = m.electrical_power_w(w_s, t_c) * tau;
             let (net, terminal) = drive.draw::<FULL>(&mut st.battery, elec, tau, &mut start);
@@ -462,7 +476,7 @@ impl Prepared<'_> {
             net
         };
         st.engine_on = true;
-        st.on_s = 0.0;
+        st.on_s = env.dt;
         let mut out = self.running::<FULL>(st, demand, env, net);
         if FULL {
             out.energy.add(&start);

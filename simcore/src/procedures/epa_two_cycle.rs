@@ -136,6 +136,7 @@ pub fn run_two_cycle_traced(
         record_trace: record,
         energy_balance: true,
         initial_soc: None,
+        charge_depleting: false,
     };
     run_two_cycle_with(veh, dt_s, &opts)
 }

@@ -72,6 +72,7 @@ fn booked(record: bool) -> SimOptions {
         record_trace: record,
         energy_balance: true,
         initial_soc: None,
+        charge_depleting: false,
     }
 }
 

@@ -7,8 +7,9 @@
 //! - Each CD cycle starts hot where the previous ended (the report's 10-minute soak between UDDS
 //!   cycles and 4-second wait between HWFET cycles change no state the model carries but the SOC,
 //!   which they keep). The UDDS (city) and HWFET (highway) parts are driven from a full charge
-//!   each; a part's last cycle is the transition cycle, the first that ends within
-//!   [`SOC_TOLERANCE`] of the charge-sustaining SOC.
+//!   each; a part's last cycle is the transition cycle, the first in which the battery reached its
+//!   charge-sustaining SOC and the controller went over to charge-sustaining (the next cycle
+//!   would start there). The charge-sustaining runs start charge-sustaining whatever their SOC.
 //! - The CD cycles are counted hot: the cold-start correction of Eq 8-10 (`PhevParams::cold_factor`
 //!   0) is not applied to them; the CS figures carry the FTP's (Eq 1).
 //! - The transition cycle's CD share is interpolated from the net battery energy
@@ -22,7 +23,6 @@
 use serde::Serialize;
 
 use super::epa_two_cycle::{run_two_cycle_with, TwoCycleResult};
-use super::hev::SOC_TOLERANCE;
 use super::phev::{
     all_electric_range_m, combined, equivalent_all_electric_range_m, phev_part, CdCycle,
     PhevCombined, PhevParams, PhevPart, Transition,
@@ -116,6 +116,7 @@ pub fn run_phev_test(veh: &Vehicle, dt_s: f64, opts: &SimOptions) -> Result<Phev
         loop {
             let o = SimOptions {
                 initial_soc: Some(soc),
+                charge_depleting: true,
                 ..*opts
             };
             let r = run_builtin_cycle_with(veh, cycle, dt_s, &o)?.0;
@@ -130,7 +131,7 @@ pub fn run_phev_test(veh: &Vehicle, dt_s: f64, opts: &SimOptions) -> Result<Phev
                 cold: false,
             });
             soc = r.soc_end.unwrap_or(soc);
-            if soc <= target + SOC_TOLERANCE {
+            if !r.charge_depleting_at_end {
                 break;
             }
             if cycles.len() == MAX_CD_CYCLES {

@@ -42,6 +42,11 @@ pub struct SimOptions {
     /// Start with the traction battery at this SOC (default: where its controller holds it); no
     /// effect without one.
     pub initial_soc: Option<f64>,
+    /// With `initial_soc`, start a plug-in hybrid charge-depleting (when the SOC is above its
+    /// charge-sustaining level); otherwise it starts charge-sustaining, whatever the SOC (the
+    /// runs of a charge-sustaining test). Without `initial_soc` a plug-in starts fully charged,
+    /// charge-depleting.
+    pub charge_depleting: bool,
 }
 
 /// Simulates a vehicle over a sampled cycle from a hot standstill.
@@ -64,7 +69,9 @@ fn run<const FULL: bool>(
     opts: &SimOptions,
 ) -> Result<(CycleResult, Option<Trace>)> {
     let st = match opts.initial_soc {
-        Some(soc) => veh.powertrain.initial_state_at_soc(soc),
+        Some(soc) => veh
+            .powertrain
+            .initial_state_at_soc(soc, opts.charge_depleting),
         None => veh.powertrain.initial_state(),
     };
     match (veh.powertrain.prepare(&veh.body), st) {
@@ -178,6 +185,7 @@ fn run_loop<const FULL: bool, M: StepModel>(
     );
     result.soc_start = soc_start;
     result.soc_end = M::soc(&st);
+    result.charge_depleting_at_end = M::depleting(&st);
     Ok((result, trace))
 }
 

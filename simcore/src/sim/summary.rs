@@ -50,6 +50,9 @@ pub struct CycleResult {
     pub soc_start: Option<f64>,
     /// SOC at the end.
     pub soc_end: Option<f64>,
+    /// A plug-in hybrid still charge-depleting at the end (it has not reached its
+    /// charge-sustaining SOC in the cycle).
+    pub charge_depleting_at_end: bool,
     /// Fuel volume (L).
     pub fuel_l: f64,
     /// Fuel consumption (L/100 km).
@@ -278,6 +281,7 @@ impl Accumulator {
             battery_j: self.battery_j,
             soc_start: None,
             soc_end: None,
+            charge_depleting_at_end: false,
             fuel_l,
             l_per_100km: if km > 0.0 {
                 fuel_l / km * 100.0

@@ -27,8 +27,10 @@
 //!    transmission, with the hybrid's mass) needs to meet them; when that floor governs, the binding
 //!    constraint is [`Constraint::EngineShare`].
 //!
-//! The passes repeat until machine power and engine power move less than 0.5 kW and the battery
-//! energy less than 1 % (at most [`MAX_PASSES`]).
+//! The passes repeat until machine, engine and battery power move less than 0.5 kW and the battery
+//! energy less than 1 %; a sizing that has not converged in [`MAX_PASSES`] is an error. A pack
+//! given in full (`[powertrain.battery]`) keeps its power and energy; a machine given in full is
+//! sized through its `power_kw`.
 
 use std::path::Path;
 
@@ -91,23 +93,29 @@ pub fn size_parallel(spec: &VehicleSpec, base: &Path) -> Result<(SizingResult, E
         }
     };
     let mut s = spec.clone();
-    let mut prev: Option<(f64, f64, f64)> = None;
+    let start_kw = spec.engine().and_then(|e| e.power_kw);
+    let mut prev: Option<(f64, f64, f64, f64)> = None;
     for pass in 1..=MAX_PASSES {
         let veh = build(&s, base)?;
-        let (p_m, p_b, sizing_power, p_sized) = if plug_in {
+        // The machine's and the battery's power (W), and the wheel power they were sized to.
+        let (p_m, p_b, sizing_power) = if plug_in {
             let wheel = peak_wheel_power_w(&veh, BuiltinCycle::Us06, 1.0)?;
             let p_m = wheel / DRIVELINE_EFFICIENCY;
             let p_b = machine_electrical_w(&veh, p_m) + veh.body.accessories.power_w;
-            (p_m, p_b, wheel, p_m)
+            (p_m, p_b, wheel)
         } else {
             let brake = peak_wheel_power_w(&veh, BuiltinCycle::Udds, -1.0)?
                 .max(peak_wheel_power_w(&veh, BuiltinCycle::Hwfet, -1.0)?);
-            (brake, brake, brake, brake)
+            (brake, brake, brake)
         };
-        s.set_knob(Knob::MotorPowerKw, round_kw(p_sized))?;
-        s.set_knob(Knob::BatteryPowerKw, round_kw(p_b))?;
+        s.set_knob(Knob::MotorPowerKw, round_kw(p_m))?;
+        // A pack given in full keeps its own power and energy.
+        let sized_pack = s.parallel().is_some_and(|p| p.battery.is_none());
+        if sized_pack {
+            s.set_knob(Knob::BatteryPowerKw, round_kw(p_b))?;
+        }
         let mut adjusted = None;
-        if let Some(aer) = aer_mi {
+        if let Some(aer) = aer_mi.filter(|_| sized_pack) {
             let veh = build(&s, base)?;
             let wh_mi = adjusted_wh_per_mi(&veh)?;
             let share = cd_share(&veh)?;
@@ -116,8 +124,15 @@ pub fn size_parallel(spec: &VehicleSpec, base: &Path) -> Result<(SizingResult, E
             adjusted = Some(wh_mi);
         }
         // The engine, with the machine and battery as sized in this pass.
-        let hybrid = size_engine(&s, base)?;
-        let twin = conventional_twin(&s, base)?;
+        // Both engine searches start from the file's engine, not the last pass's: a search ends
+        // anywhere within its time tolerance, and started from its own last answer it could
+        // alternate between two of them.
+        let mut search = s.clone();
+        let e = search.engine_mut()?;
+        e.power_kw = start_kw;
+        e.mass_kg = None;
+        let hybrid = size_engine(&search, base)?;
+        let twin = conventional_twin(&search, base)?;
         let conv = size_engine(&twin, base)?;
         let floor = ENGINE_SHARE * conv.engine_power_kw;
         let mut result = hybrid;
@@ -127,23 +142,31 @@ pub fn size_parallel(spec: &VehicleSpec, base: &Path) -> Result<(SizingResult, E
         } else {
             s.set_knob(Knob::EnginePowerKw, result.engine_power_kw)?;
         }
-        let energy = s
-            .parallel()
-            .map(|p| p.defaults().battery_energy_kwh)
-            .unwrap_or(f64::NAN);
-        let now = (p_m / 1000.0, result.engine_power_kw, energy);
-        let converged = prev.is_some_and(|(m0, e0, b0)| {
-            (now.0 - m0).abs() < 0.5 && (now.1 - e0).abs() < 0.5 && (now.2 / b0 - 1.0).abs() < 0.01
+        // What the vehicle is built with now: the knobs as its powertrain reads them.
+        let rating = match &build(&s, base)?.powertrain {
+            Powertrain::Parallel(p) => p.rating,
+            _ => unreachable!("a parallel spec builds a parallel powertrain"),
+        };
+        let now = (
+            rating.motor_power_kw,
+            result.engine_power_kw,
+            rating.battery_energy_kwh,
+            rating.battery_power_kw,
+        );
+        let converged = prev.is_some_and(|(m0, e0, b0, q0)| {
+            (now.0 - m0).abs() < 0.5
+                && (now.1 - e0).abs() < 0.5
+                && (now.2 / b0 - 1.0).abs() < 0.01
+                && (now.3 - q0).abs() < 0.5
         });
         prev = Some(now);
-        if converged || pass == MAX_PASSES {
-            let d = s.parallel().expect("a parallel spec").defaults();
+        if converged {
             return Ok((
                 result,
                 ElectricSizing {
-                    motor_power_kw: d.motor_power_kw,
-                    battery_power_kw: d.battery_power_kw,
-                    battery_energy_kwh: d.battery_energy_kwh,
+                    motor_power_kw: rating.motor_power_kw,
+                    battery_power_kw: rating.battery_power_kw,
+                    battery_energy_kwh: rating.battery_energy_kwh,
                     sizing_power_kw: sizing_power / 1000.0,
                     adjusted_wh_per_mi: adjusted,
                     conventional_engine_kw: conv.engine_power_kw,
@@ -152,7 +175,13 @@ pub fn size_parallel(spec: &VehicleSpec, base: &Path) -> Result<(SizingResult, E
             ));
         }
     }
-    unreachable!("the last pass returns")
+    let (m, e, b, q) = prev.expect("at least one pass");
+    Err(Error::Sizing {
+        reason: format!(
+            "the parallel sizing did not converge in {MAX_PASSES} passes (last: machine {m:.1} kW, \
+             engine {e:.1} kW, battery {b:.2} kWh, {q:.1} kW)"
+        ),
+    })
 }
 
 /// A power (W) as the knob holds it: kW to 0.1 kW.
@@ -204,6 +233,7 @@ fn adjusted_wh_per_mi(veh: &Vehicle) -> Result<f64> {
     let full = p.battery.soc_window().1;
     let o = SimOptions {
         initial_soc: Some(full),
+        charge_depleting: true,
         ..SimOptions::default()
     };
     let wh_mi = |c: BuiltinCycle| -> Result<f64> {

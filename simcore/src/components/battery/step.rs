@@ -16,6 +16,15 @@ pub struct BatteryState {
 }
 
 impl BatteryState {
+    /// Equal to the bit.
+    pub fn same_bits(&self, o: &Self) -> bool {
+        let b = |x: f64, y: f64| x.to_bits() == y.to_bits();
+        b(self.soc, o.soc)
+            && b(self.polarization_a[0], o.polarization_a[0])
+            && b(self.polarization_a[1], o.polarization_a[1])
+            && b(self.net_charge_c, o.net_charge_c)
+    }
+
     /// A pack at rest at a SOC.
     pub fn at_rest(soc: f64) -> Self {
         Self {
