@@ -25,10 +25,13 @@
 //!    and top speed on the engine alone), and "at least 70 percent of the peak power required to
 //!    meet VTS": read as 70 % of the engine the conventional twin (the same engine technology and
 //!    transmission, with the hybrid's mass) needs to meet them; when that floor governs, the binding
-//!    constraint is [`Constraint::EngineShare`].
+//!    constraint is [`Constraint::EngineShare`]. Where the search with the machine does not
+//!    converge, or ends above the twin's engine (the tyres' grip bounds the times, which no longer
+//!    fall with the engine's power), the engine is the twin's, with the twin's binding constraint.
 //!
-//! The passes repeat until machine, engine and battery power move less than 0.5 kW and the battery
-//! energy less than 1 %; a sizing that has not converged in [`MAX_PASSES`] is an error. A pack
+//! The passes repeat until machine and battery power move less than 0.5 kW, the engine's less than
+//! [`ENGINE_TOLERANCE`] and the battery energy less than 1 %, or come back to where they were two
+//! passes before (then the larger engine of the two is taken); a sizing that has not converged in [`MAX_PASSES`] is an error. A pack
 //! given in full (`[powertrain.battery]`) keeps its power and energy; a machine given in full is
 //! sized through its `power_kw`.
 
@@ -46,6 +49,11 @@ use crate::record::Knob;
 use crate::sim::SimOptions;
 use crate::vehicle::spec::PowertrainSpec;
 use crate::vehicle::{build, Vehicle, VehicleSpec};
+
+/// Engine power change (share of the power) within which the passes have converged: the engine
+/// search ends anywhere within its 0.1 s time tolerance, a band of about 1 % of the power, so a
+/// tenth of a kilowatt more machine can move the engine it finds by that much.
+pub const ENGINE_TOLERANCE: f64 = 0.01;
 
 /// Most passes of the machine, battery and engine sizing (the report: 5 to 10 iterations).
 pub const MAX_PASSES: usize = 6;
@@ -94,7 +102,7 @@ pub fn size_parallel(spec: &VehicleSpec, base: &Path) -> Result<(SizingResult, E
     };
     let mut s = spec.clone();
     let start_kw = spec.engine().and_then(|e| e.power_kw);
-    let mut prev: Option<(f64, f64, f64, f64)> = None;
+    let mut history: Vec<((f64, f64, f64, f64), SizingResult, ElectricSizing)> = Vec::new();
     for pass in 1..=MAX_PASSES {
         let veh = build(&s, base)?;
         // The machine's and the battery's power (W), and the wheel power they were sized to.
@@ -131,10 +139,23 @@ pub fn size_parallel(spec: &VehicleSpec, base: &Path) -> Result<(SizingResult, E
         let e = search.engine_mut()?;
         e.power_kw = start_kw;
         e.mass_kg = None;
-        let hybrid = size_engine(&search, base)?;
         let twin = conventional_twin(&search, base)?;
         let conv = size_engine(&twin, base)?;
         let floor = ENGINE_SHARE * conv.engine_power_kw;
+        // A search with the machine whose times no longer fall with the engine's power (the
+        // tyres' grip) may not converge, or end on the plateau at a larger engine than the twin
+        // needs: then the engine is the twin's (with the machine's help the hybrid is at least as
+        // quick).
+        let hybrid = match size_engine(&search, base) {
+            Ok(r) if r.engine_power_kw <= conv.engine_power_kw => r,
+            _ => super::result_at(
+                &search,
+                base,
+                &conv.targets,
+                conv.engine_power_kw,
+                conv.binding,
+            )?,
+        };
         let mut result = hybrid;
         if result.engine_power_kw < floor {
             s.set_knob(Knob::EnginePowerKw, floor)?;
@@ -153,35 +174,55 @@ pub fn size_parallel(spec: &VehicleSpec, base: &Path) -> Result<(SizingResult, E
             rating.battery_energy_kwh,
             rating.battery_power_kw,
         );
-        let converged = prev.is_some_and(|(m0, e0, b0, q0)| {
-            (now.0 - m0).abs() < 0.5
-                && (now.1 - e0).abs() < 0.5
-                && (now.2 / b0 - 1.0).abs() < 0.01
-                && (now.3 - q0).abs() < 0.5
-        });
-        prev = Some(now);
-        if converged {
-            return Ok((
-                result,
-                ElectricSizing {
-                    motor_power_kw: rating.motor_power_kw,
-                    battery_power_kw: rating.battery_power_kw,
-                    battery_energy_kwh: rating.battery_energy_kwh,
-                    sizing_power_kw: sizing_power / 1000.0,
-                    adjusted_wh_per_mi: adjusted,
-                    conventional_engine_kw: conv.engine_power_kw,
-                    passes: pass,
-                },
-            ));
+        let electric = ElectricSizing {
+            motor_power_kw: rating.motor_power_kw,
+            battery_power_kw: rating.battery_power_kw,
+            battery_energy_kwh: rating.battery_energy_kwh,
+            sizing_power_kw: sizing_power / 1000.0,
+            adjusted_wh_per_mi: adjusted,
+            conventional_engine_kw: conv.engine_power_kw,
+            passes: pass,
+        };
+        // Converged: the same as the last pass. A search that ends within its tolerance can
+        // also alternate between two answers, each pass the other's masses: the same as two
+        // passes ago ends the passes too, with the larger engine of the two (both meet the
+        // specifications).
+        let n = history.len();
+        if n >= 1 && same(&history[n - 1].0, &now) {
+            return Ok((result, electric));
         }
+        if n >= 2 && same(&history[n - 2].0, &now) {
+            let (last_now, last_result, last_electric) = history.pop().expect("two passes");
+            return Ok(if last_now.1 > now.1 {
+                (
+                    last_result,
+                    ElectricSizing {
+                        passes: pass,
+                        ..last_electric
+                    },
+                )
+            } else {
+                (result, electric)
+            });
+        }
+        history.push((now, result, electric));
     }
-    let (m, e, b, q) = prev.expect("at least one pass");
+    let (m, e, b, q) = history.last().expect("at least one pass").0;
     Err(Error::Sizing {
         reason: format!(
             "the parallel sizing did not converge in {MAX_PASSES} passes (last: machine {m:.1} kW, \
              engine {e:.1} kW, battery {b:.2} kWh, {q:.1} kW)"
         ),
     })
+}
+
+/// Two passes' machine, engine, battery energy and battery power (kW, kWh) the same within the
+/// tolerances: 0.5 kW, [`ENGINE_TOLERANCE`], 1 %, 0.5 kW.
+fn same(a: &(f64, f64, f64, f64), b: &(f64, f64, f64, f64)) -> bool {
+    (a.0 - b.0).abs() < 0.5
+        && (a.1 - b.1).abs() < ENGINE_TOLERANCE * a.1.max(1.0)
+        && (a.2 / b.2 - 1.0).abs() < 0.01
+        && (a.3 - b.3).abs() < 0.5
 }
 
 /// A power (W) as the knob holds it: kW to 0.1 kW.
