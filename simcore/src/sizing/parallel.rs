@@ -102,7 +102,7 @@ pub fn size_parallel(spec: &VehicleSpec, base: &Path) -> Result<(SizingResult, E
     };
     let mut s = spec.clone();
     let start_kw = spec.engine().and_then(|e| e.power_kw);
-    let mut history: Vec<((f64, f64, f64, f64), SizingResult, ElectricSizing)> = Vec::new();
+    let mut history: Vec<(Sizes, SizingResult, ElectricSizing)> = Vec::new();
     for pass in 1..=MAX_PASSES {
         let veh = build(&s, base)?;
         // The machine's and the battery's power (W), and the wheel power they were sized to.
@@ -216,9 +216,11 @@ pub fn size_parallel(spec: &VehicleSpec, base: &Path) -> Result<(SizingResult, E
     })
 }
 
-/// Two passes' machine, engine, battery energy and battery power (kW, kWh) the same within the
-/// tolerances: 0.5 kW, [`ENGINE_TOLERANCE`], 1 %, 0.5 kW.
-fn same(a: &(f64, f64, f64, f64), b: &(f64, f64, f64, f64)) -> bool {
+/// A pass's machine power, engine power, battery energy and battery power (kW, kW, kWh, kW).
+type Sizes = (f64, f64, f64, f64);
+
+/// Two passes' sizes the same within the tolerances: 0.5 kW, [`ENGINE_TOLERANCE`], 1 %, 0.5 kW.
+fn same(a: &Sizes, b: &Sizes) -> bool {
     (a.0 - b.0).abs() < 0.5
         && (a.1 - b.1).abs() < ENGINE_TOLERANCE * a.1.max(1.0)
         && (a.2 / b.2 - 1.0).abs() < 0.01
