@@ -100,19 +100,8 @@ impl MildBisg {
         let (lo, hi) = battery.soc_window();
         let mid = BatteryState::at_rest(0.5 * (lo + hi));
         let p_max = battery.max_discharge_power_w(&mid);
-        let crank = CrankEnergy::integrate(&conv, &machine, belt_ratio, j, p_max).ok_or_else(
-            || {
-                crate::error::Error::param(
-                    "powertrain",
-                    "machine",
-                    format!(
-                        "a {:.1} kW belt machine on a {:.1} kW battery cannot crank this engine to idle",
-                        machine.peak_power_w / 1000.0,
-                        p_max / 1000.0
-                    ),
-                )
-            },
-        )?;
+        let crank =
+            CrankEnergy::of_machine(&conv, &machine, (belt_ratio, j), p_max, "belt machine")?;
         Ok(Self {
             conv,
             machine,

@@ -175,18 +175,7 @@ impl Parallel {
             (0.5 * (lo + hi), 0.5 * (hi - lo))
         };
         let p_max = battery.max_discharge_power_w(&BatteryState::at_rest(cs_target));
-        let crank =
-            CrankEnergy::integrate(&conv, &machine, 1.0, j_crank, p_max).ok_or_else(|| {
-                crate::error::Error::param(
-                    "powertrain",
-                    "machine",
-                    format!(
-                        "a {:.1} kW machine on a {:.1} kW battery cannot crank this engine to idle",
-                        machine.peak_power_w / 1000.0,
-                        p_max / 1000.0
-                    ),
-                )
-            })?;
+        let crank = CrankEnergy::of_machine(&conv, &machine, (1.0, j_crank), p_max, "machine")?;
         let best_torque = best_efficiency_torque(&conv.engine)?;
         Ok(Self {
             best_torque,

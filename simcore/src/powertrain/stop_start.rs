@@ -95,6 +95,29 @@ pub struct CrankEnergy {
 }
 
 impl CrankEnergy {
+    /// [`Self::integrate`] at the battery's power `max_electrical_w`, or the error naming the
+    /// vehicle file's `powertrain.machine` when the machine (`what`: "belt machine", "machine")
+    /// cannot crank the engine to idle on it.
+    pub fn of_machine(
+        conv: &Conventional,
+        machine: &ElectricMachine,
+        (ratio, j_kgm2): (f64, f64),
+        max_electrical_w: f64,
+        what: &str,
+    ) -> crate::error::Result<Self> {
+        Self::integrate(conv, machine, ratio, j_kgm2, max_electrical_w).ok_or_else(|| {
+            crate::error::Error::param(
+                "powertrain",
+                "machine",
+                format!(
+                    "a {:.1} kW {what} on a {:.1} kW battery cannot crank this engine to idle",
+                    machine.peak_power_w / 1000.0,
+                    max_electrical_w / 1000.0
+                ),
+            )
+        })
+    }
+
     /// Integrates a crank: the starter at its peak torque (through `ratio`, machine speed per
     /// engine speed), or at the torque `max_electrical_w` of electrical power allows, against the
     /// engine's closed-throttle torque, inertia `j_kgm2`, from rest to idle. `None` when the
