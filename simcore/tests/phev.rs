@@ -189,3 +189,41 @@ fn a_plug_in_names_its_range_design_and_a_hybrid_has_none() {
         .to_string();
     assert!(e.contains("plug-in"), "{e}");
 }
+
+/// A plug-in whose machine cannot drive the UDDS alone burns fuel in its first, cold, CD cycle:
+/// Eq 8-10 weigh it `α_cold M/(1 − CF) + α_hot M` with `M/(1 − CF)` the FTP's cold-corrected
+/// fuel of its bags (Eq 1), i.e. `0.43 M* + 0.57 M`; the other cycles count hot.
+#[test]
+fn the_first_cd_udds_is_weighted_cold_with_the_ftp_correction() {
+    let text = "class = \"midsize\"\nperformance = \"base\"\n[powertrain]\nkind = \"parallel_phev\"\n\
+         aer_mi = 20\nmotor_power_kw = 12.0\n[powertrain.engine]\ncatalog = \"eng01\"\npower_kw = 108.0\n\
+         [powertrain.transmission]\ncatalog = \"6DCT\"\n";
+    let v = build(
+        &VehicleSpec::from_toml_str("t.toml", text).unwrap(),
+        &examples(),
+    )
+    .unwrap();
+    let t = run_phev_test(&v, 0.1, &SimOptions::default()).unwrap();
+    let first = t.city.cycles[0];
+    assert!(first.cold && first.fuel_kg > 0.0, "{first:?}");
+    assert!(t.city.cycles[1..].iter().all(|c| !c.cold));
+    assert!(t.highway.cycles.iter().all(|c| !c.cold));
+    let Powertrain::Parallel(p) = &v.powertrain else {
+        panic!("a parallel plug-in")
+    };
+    let (r, _) = run_builtin_cycle_with(
+        &v,
+        BuiltinCycle::Udds,
+        0.1,
+        &booked(p.battery.soc_window().1),
+    )
+    .unwrap();
+    assert_eq!(r.fuel_kg.to_bits(), first.fuel_kg.to_bits());
+    let c = simcore::procedures::cold_start::ColdStart::for_rule(v.cold_start, v.turbo).unwrap();
+    let m_star =
+        r.phases[0].fuel_kg * c.bag1_factor + c.bag1_extra_kg + r.phases[1].fuel_kg * c.bag2_factor;
+    let expected = (0.43 * m_star + 0.57 * r.fuel_kg) / r.distance_m;
+    let got = t.city.part.cycle_fuel_kg_per_m[0];
+    assert!((got / expected - 1.0).abs() < 1e-12, "{got} vs {expected}");
+    assert!(t.city.cold_factor > 0.0 && t.city.cold_factor < 1.0);
+}

@@ -10,8 +10,10 @@
 //!   each; a part's last cycle is the transition cycle, the first in which the battery reached its
 //!   charge-sustaining SOC and the controller went over to charge-sustaining (the next cycle
 //!   would start there). The charge-sustaining runs start charge-sustaining whatever their SOC.
-//! - The CD cycles are counted hot: the cold-start correction of Eq 8-10 (`PhevParams::cold_factor`
-//!   0) is not applied to them; the CS figures carry the FTP's (Eq 1).
+//! - The first UDDS of the CD test is the cold one (Eq 8-10, `N_cold` = 1): its cold-start fuel
+//!   penalty `CF` is the FTP's correction (Eq 1, the vehicle's [`ColdStart`]) of that cycle's own
+//!   bags, `CF = 1 − M / M*` with `M* = f₁·M₁ + m_extra + f₂·M₂`; a cycle that burns no fuel
+//!   carries none. The HWFET cycles are hot; the CS figures carry the FTP's (Eq 1).
 //! - The transition cycle's CD share is interpolated from the net battery energy
 //!   ([`Transition::EnergyRate`]).
 //! - Utility factors: SAE J2841's fleet curves of city and highway driving (`FUF_city`,
@@ -22,6 +24,7 @@
 
 use serde::Serialize;
 
+use super::cold_start::ColdStart;
 use super::epa_two_cycle::{run_two_cycle_with, TwoCycleResult};
 use super::phev::{
     all_electric_range_m, combined, equivalent_all_electric_range_m, phev_part, CdCycle,
@@ -31,7 +34,7 @@ use super::run_builtin_cycle_with;
 use super::utility_factor::{UfCurve, UtilityFactor};
 use crate::cycle::BuiltinCycle;
 use crate::error::{Error, Result};
-use crate::sim::SimOptions;
+use crate::sim::{CycleResult, SimOptions};
 use crate::units::{L_PER_GAL, M_PER_MILE};
 use crate::vehicle::Vehicle;
 
@@ -45,6 +48,8 @@ pub struct CdTest {
     pub cycles: Vec<CdCycle>,
     /// SOC at the start of the first and the end of the last.
     pub soc: (f64, f64),
+    /// The cold-start fuel penalty `CF` of its cold cycle (Eq 10; 0 without one).
+    pub cold_factor: f64,
     /// All-electric range (m).
     pub aer_m: f64,
     /// Equivalent all-electric range (m), SAE J1711: the CD range times the share of the CS fuel
@@ -104,11 +109,13 @@ pub fn run_phev_test(veh: &Vehicle, dt_s: f64, opts: &SimOptions) -> Result<Phev
         })?;
     let cs = run_two_cycle_with(veh, dt_s, opts)?.0;
     let params = PhevParams::default();
+    let cold = ColdStart::for_rule(veh.cold_start, veh.turbo)?;
     let (_, density) = veh.powertrain.fuel_properties();
     // The CS fuel of each part (kg/m): the FTP's (Eq 1, cold-corrected) and the HWFET's.
     let ftp_kg_per_m = cs.ftp.gal_per_100mi / 100.0 / M_PER_MILE * L_PER_GAL / 1000.0 * density;
     let hwfet_kg_per_m = cs.hwfet.fuel_kg / cs.hwfet.distance_m;
     let part = |cycle: BuiltinCycle, curve: UfCurve, fuel_cs: f64| -> Result<CdTest> {
+        let mut cold_factor = 0.0;
         let mut soc = full;
         let mut cycles = Vec::new();
         let mut first_on_m = None;
@@ -124,11 +131,15 @@ pub fn run_phev_test(veh: &Vehicle, dt_s: f64, opts: &SimOptions) -> Result<Phev
                 first_on_m = r.engine_first_on_m.map(|d| driven_m + d);
             }
             driven_m += r.distance_m;
+            let first_city = cycle == BuiltinCycle::Udds && cycles.is_empty();
+            if first_city {
+                cold_factor = cold_start_factor(&r, &cold);
+            }
             cycles.push(CdCycle {
                 fuel_kg: r.fuel_kg,
                 battery_net_j: r.battery_j,
                 distance_m: r.distance_m,
-                cold: false,
+                cold: first_city,
             });
             soc = r.soc_end.unwrap_or(soc);
             if !r.charge_depleting_at_end {
@@ -147,12 +158,17 @@ pub fn run_phev_test(veh: &Vehicle, dt_s: f64, opts: &SimOptions) -> Result<Phev
             }
         }
         let uf = UtilityFactor::j2841(curve)?;
-        let part = phev_part(&cycles, fuel_cs, &uf, &params, Transition::EnergyRate)?;
+        let p = PhevParams {
+            cold_factor,
+            ..params
+        };
+        let part = phev_part(&cycles, fuel_cs, &uf, &p, Transition::EnergyRate)?;
         let aer_m = all_electric_range_m(&part.range, first_on_m)?;
         let eaer_m = equivalent_all_electric_range_m(&cycles, fuel_cs)?;
         Ok(CdTest {
             cycles,
             soc: (full, soc),
+            cold_factor,
             aer_m,
             eaer_m,
             part,
@@ -168,4 +184,20 @@ pub fn run_phev_test(veh: &Vehicle, dt_s: f64, opts: &SimOptions) -> Result<Phev
         combined,
         params,
     })
+}
+
+/// The cold-start fuel penalty `CF` of Eq 10 for a UDDS driven cold: `1 − M / M*`, `M*` the
+/// FTP's cold-corrected fuel of the cycle's two bags (Eq 1's bag 1 and 2 factors and the extra
+/// fuel); 0 for a cycle that burned no fuel (the engine never ran cold) or has no bags.
+fn cold_start_factor(r: &CycleResult, cold: &ColdStart) -> f64 {
+    if r.fuel_kg <= 0.0 || r.phases.len() != 2 {
+        return 0.0;
+    }
+    let (b1, b2) = (r.phases[0].fuel_kg, r.phases[1].fuel_kg);
+    let corrected = b1 * cold.bag1_factor + cold.bag1_extra_kg + b2 * cold.bag2_factor;
+    if corrected > r.fuel_kg {
+        (1.0 - r.fuel_kg / corrected).clamp(0.0, 0.999)
+    } else {
+        0.0
+    }
 }
