@@ -64,35 +64,12 @@ impl Drive<'_> {
     /// the accessories and take with them.
     #[inline(always)]
     pub fn limits(&self, w_shaft: f64, battery: &BatteryState, heat: f64) -> Limits {
-        let m = self.machine;
-        let k = self.ratio;
-        let p_acc = self.accessory_w;
-        let w_m = w_shaft * k;
         let point = self.battery.point(battery);
-        let (max_dis, max_chg) = (
-            self.battery.max_discharge_power_at(battery, &point),
-            self.battery.max_charge_power_at(battery, &point),
-        );
-        let p_dis = LIMIT_MARGIN * max_dis - p_acc;
-        let p_chg = LIMIT_MARGIN * max_chg + p_acc;
-        let (assist, regen) = if w_m > 1.0 {
-            let assist = if p_dis > 0.0 {
-                power_limited_torque(m, w_m, m.max_motor_torque_nm(w_m, heat), p_dis)
-            } else {
-                0.0
-            };
-            let regen = if p_chg > 0.0 {
-                -power_limited_torque(m, w_m, -m.max_regen_torque_nm(w_m, heat), -p_chg)
-            } else {
-                0.0
-            };
-            (num::max(assist, 0.0) * k, num::max(regen, 0.0) * k)
-        } else {
-            (0.0, 0.0)
-        };
+        let max_dis = self.battery.max_discharge_power_at(battery, &point);
+        let max_chg = self.battery.max_charge_power_at(battery, &point);
         Limits {
-            assist_nm: assist,
-            regen_nm: regen,
+            assist_nm: self.assist_nm(w_shaft, heat, max_dis),
+            regen_nm: self.regen_nm(w_shaft, heat, max_chg),
             max_discharge_w: max_dis,
             max_charge_w: max_chg,
             point,
@@ -111,21 +88,11 @@ impl Drive<'_> {
         heat: f64,
         motoring: bool,
     ) -> Limits {
-        let m = self.machine;
-        let k = self.ratio;
-        let p_acc = self.accessory_w;
-        let w_m = w_shaft * k;
         let point = self.battery.point(battery);
         if motoring {
             let max_dis = self.battery.max_discharge_power_at(battery, &point);
-            let p_dis = LIMIT_MARGIN * max_dis - p_acc;
-            let assist = if w_m > 1.0 && p_dis > 0.0 {
-                power_limited_torque(m, w_m, m.max_motor_torque_nm(w_m, heat), p_dis)
-            } else {
-                0.0
-            };
             Limits {
-                assist_nm: num::max(assist, 0.0) * k,
+                assist_nm: self.assist_nm(w_shaft, heat, max_dis),
                 regen_nm: 0.0,
                 max_discharge_w: max_dis,
                 max_charge_w: f64::INFINITY,
@@ -133,19 +100,48 @@ impl Drive<'_> {
             }
         } else {
             let max_chg = self.battery.max_charge_power_at(battery, &point);
-            let p_chg = LIMIT_MARGIN * max_chg + p_acc;
-            let regen = if w_m > 1.0 && p_chg > 0.0 {
-                -power_limited_torque(m, w_m, -m.max_regen_torque_nm(w_m, heat), -p_chg)
-            } else {
-                0.0
-            };
             Limits {
                 assist_nm: 0.0,
-                regen_nm: num::max(regen, 0.0) * k,
+                regen_nm: self.regen_nm(w_shaft, heat, max_chg),
                 max_discharge_w: f64::INFINITY,
                 max_charge_w: max_chg,
                 point,
             }
+        }
+    }
+
+    /// The largest motoring torque at the shaft (≥ 0) at shaft speed `w_shaft`: the machine's
+    /// (heat index `heat`), cut to the battery's discharge limit `max_dis` (W) less the accessories;
+    /// none at standstill.
+    #[inline(always)]
+    fn assist_nm(&self, w_shaft: f64, heat: f64, max_dis: f64) -> f64 {
+        let (m, k) = (self.machine, self.ratio);
+        let w_m = w_shaft * k;
+        let p_dis = LIMIT_MARGIN * max_dis - self.accessory_w;
+        if w_m > 1.0 && p_dis > 0.0 {
+            num::max(
+                power_limited_torque(m, w_m, m.max_motor_torque_nm(w_m, heat), p_dis),
+                0.0,
+            ) * k
+        } else {
+            0.0
+        }
+    }
+
+    /// The largest generating torque at the shaft (≥ 0): the machine's, cut to the battery's
+    /// charge limit `max_chg` (W) with the accessories; none at standstill.
+    #[inline(always)]
+    fn regen_nm(&self, w_shaft: f64, heat: f64, max_chg: f64) -> f64 {
+        let (m, k) = (self.machine, self.ratio);
+        let w_m = w_shaft * k;
+        let p_chg = LIMIT_MARGIN * max_chg + self.accessory_w;
+        if w_m > 1.0 && p_chg > 0.0 {
+            num::max(
+                -power_limited_torque(m, w_m, -m.max_regen_torque_nm(w_m, heat), -p_chg),
+                0.0,
+            ) * k
+        } else {
+            0.0
         }
     }
 

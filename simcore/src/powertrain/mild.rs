@@ -225,11 +225,8 @@ impl Prepared<'_> {
                 .draw::<FULL>(&mut st.battery, c.electrical_j, c.duration_s, &mut crank);
         let mut out = self.running::<FULL>(st, demand, env, net);
         if FULL {
-            let e = &mut out.energy;
-            e.battery_internal_j += crank.battery_internal_j;
-            e.battery_terminal_j += crank.battery_terminal_j;
-            e.battery_loss_j += crank.battery_loss_j;
-            book_crank(e, &c, terminal);
+            book_crank(&mut crank, &c, terminal);
+            out.energy.add(&crank);
         }
         out
     }

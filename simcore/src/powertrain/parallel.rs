@@ -54,7 +54,7 @@ use crate::num;
 use crate::powertrain::conventional::{self, ConvState, Conventional};
 use crate::powertrain::electric_drive::{power_limited_torque, Drive, LIMIT_MARGIN};
 use crate::powertrain::mild::CS_POWER_FRACTION;
-use crate::powertrain::stop_start::{book_crank, restarted, CrankEnergy};
+use crate::powertrain::stop_start::{book_crank, book_spin_down, restarted, CrankEnergy};
 use crate::powertrain::{Body, CrankMachine, Demand, EnergyLedger, StepEnv, StepOut};
 
 /// Electric-drive power threshold in charge-sustaining at the SOC target, as a share of the
@@ -271,11 +271,7 @@ impl Prepared<'_> {
                 let w_e = st.conv.w_e;
                 let mut out = self.electric::<FULL>(st, demand, env, side);
                 if FULL {
-                    let ke = 0.5 * self.pt.j_engine_kgm2 * w_e * w_e;
-                    let e = &mut out.energy;
-                    e.engine_work_j -= ke;
-                    e.engine_loss_j += ke;
-                    e.engine_inertia_j -= ke;
+                    book_spin_down(&mut out.energy, self.pt.j_engine_kgm2, w_e);
                 }
                 out
             }

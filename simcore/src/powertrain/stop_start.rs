@@ -45,14 +45,14 @@ impl StopStart {
     }
 }
 
-/// Books an engine stopping from speed `w_e` (rad/s) with the rotating inertia `j_kgm2` that stops
-/// with it: its kinetic energy goes into its own friction.
+/// Books, on top of the step's own flows, an engine stopping from speed `w_e` (rad/s) with the
+/// rotating inertia `j_kgm2` that stops with it: its kinetic energy goes into its own friction.
 #[inline(always)]
 pub fn book_spin_down(e: &mut EnergyLedger, j_kgm2: f64, w_e: f64) {
     let ke = 0.5 * j_kgm2 * w_e * w_e;
-    e.engine_work_j = -ke;
-    e.engine_loss_j = ke;
-    e.engine_inertia_j = -ke;
+    e.engine_work_j -= ke;
+    e.engine_loss_j += ke;
+    e.engine_inertia_j -= ke;
 }
 
 /// The driveline state of a restart: the engine at idle in first gear, the brake timer kept.

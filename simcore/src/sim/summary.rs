@@ -117,8 +117,6 @@ pub struct Accumulator {
     pub(crate) engine_off_s: f64,
     /// Distance driven before the step in which the engine first ran (m).
     pub(crate) engine_first_on_m: Option<f64>,
-    /// Distance driven so far (m).
-    pub(crate) driven_m: f64,
     pub(crate) miss_s: f64,
     pub(crate) miss_m: f64,
     pub(crate) max_err: f64,
@@ -146,7 +144,6 @@ impl Accumulator {
             idle_s: 0.0,
             engine_off_s: 0.0,
             engine_first_on_m: None,
-            driven_m: 0.0,
             miss_s: 0.0,
             miss_m: 0.0,
             max_err: 0.0,
@@ -195,6 +192,10 @@ impl Accumulator {
         let d = 0.5 * (v + o.v_next) * dt;
         self.phase_now_fuel_kg += o.fuel_kg;
         self.battery_j += o.battery_j;
+        if !o.engine_off && self.engine_first_on_m.is_none() {
+            // The distance before this step: the finished phases' and this phase's so far.
+            self.engine_first_on_m = Some(self.distance_m + self.phase_now_distance_m);
+        }
         self.phase_now_distance_m += d;
         if o.shift_started {
             if o.upshift {
@@ -220,10 +221,7 @@ impl Accumulator {
         }
         if o.engine_off {
             self.engine_off_s += dt;
-        } else if self.engine_first_on_m.is_none() {
-            self.engine_first_on_m = Some(self.driven_m);
         }
-        self.driven_m += d;
         let err = (o.v_next - trace_v_next).abs();
         if err > self.max_err {
             self.max_err = err;
