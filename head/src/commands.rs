@@ -348,13 +348,24 @@ pub fn size(path: &Path, json_out: bool) -> Result<String> {
             spec.powertrain.kind()
         );
     }
-    let alone = |p: Option<f64>| p.map_or_else(|| "?".to_string(), |p| format!("{p:.1}"));
+    // What the grade and the top speed alone need, where the search worked them out (a hybrid's
+    // search with its machine does not).
+    let alone: Vec<String> = [
+        ("grade alone needs", r.grade_power_kw),
+        ("top speed", r.top_speed_power_kw),
+    ]
+    .into_iter()
+    .filter_map(|(what, p)| p.map(|p| format!("{what} {p:.1} kW")))
+    .collect();
     let _ = writeln!(
         out,
-        "sized engine power  {:.1} kW (grade alone needs {} kW, top speed {} kW)",
+        "sized engine power  {:.1} kW{}",
         r.engine_power_kw,
-        alone(r.grade_power_kw),
-        alone(r.top_speed_power_kw)
+        if alone.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", alone.join(", "))
+        }
     );
     let _ = writeln!(out, "engine mass         {:.1} kg", r.engine_mass_kg);
     let _ = writeln!(

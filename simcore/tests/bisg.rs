@@ -1,7 +1,8 @@
 //! The BISG mild hybrid (48 V belt starter generator) against physics and the report: the ledger
 //! closes with the battery and the machine in it, the charge-sustaining procedure balances the SOC
 //! within SAE J1711's 0.5 %, the SOC stays in its window, and the hybrid saves more in the city
-//! than stop-start alone.
+//! than stop-start alone. The belt turns the machine's rotor with the crankshaft, and the step
+//! accelerates it with the engine, reflected by the belt ratio squared.
 
 use std::path::{Path, PathBuf};
 
@@ -249,4 +250,49 @@ fn micro_and_mild_hybrids_size_as_their_conventional_twin() {
     let base = sized("midsize_base.toml");
     assert_eq!(sized("midsize_micro.toml").to_bits(), base.to_bits());
     assert_eq!(sized("midsize_bisg.toml").to_bits(), base.to_bits());
+}
+
+#[test]
+fn the_belt_turns_the_rotor_with_the_crankshaft() {
+    let v = midsize("bisg");
+    let Powertrain::MildBisg(p) = &v.powertrain else {
+        panic!("a BISG")
+    };
+    let tc = p.conv.converter.as_ref().expect("a torque converter");
+    // With the converter locked the shaft is rigid from the crank to the gearbox input.
+    let j_rotor = p.machine.inertia_kgm2 * p.belt_ratio * p.belt_ratio;
+    let j_shaft = p.conv.engine.inertia_kgm2
+        + j_rotor
+        + tc.impeller_inertia_kgm2
+        + tc.turbine_inertia_kgm2
+        + p.conv.gearbox.input_inertia_kgm2;
+    assert!(
+        j_rotor > 0.05 * j_shaft,
+        "the reflected rotor is a sizeable part of the shaft: {j_rotor} of {j_shaft} kg·m²"
+    );
+    let prepared = p.prepare(&v.body);
+    let dt = 0.1;
+    let mut speed = 15.0;
+    let mut st = p.state_at_speed(&v.body, speed);
+    let mut checked = 0;
+    for _ in 0..60 {
+        let (w0, locked) = (st.conv.w_e, st.conv.locked);
+        let out = prepared.step::<true>(
+            &mut st,
+            Demand::Acceleration(0.8),
+            &StepEnv::new(speed, 0.0, dt),
+        );
+        speed = out.v_next;
+        if locked && st.conv.locked && st.engine_on {
+            let w1 = out.engine_speed_radps;
+            let expect = j_shaft * (w1 - w0) / dt * 0.5 * (w0 + w1) * dt;
+            let got = out.energy.engine_inertia_j;
+            assert!(
+                (got - expect).abs() <= 1e-9 * expect.abs().max(1.0),
+                "{speed} m/s: shaft kinetic energy {got} J, J·ω·dω gives {expect} J"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 40, "{checked} locked steps of 60");
 }

@@ -3,12 +3,13 @@
 //! dual-clutch box); the charge-sustaining procedure balances the SOC within SAE J1711's 0.5 %; it
 //! drives electrically at low power (report "Parallel HEV": "operation in electric mode during low
 //! and medium power demands"); and it saves more in the city than the BISG, its friction brakes
-//! doing less.
+//! doing less. With the clutch closed the machine's rotor turns with the engine, and the coupled
+//! step accelerates it with the crankshaft.
 
 use std::path::{Path, PathBuf};
 
 use simcore::cycle::BuiltinCycle;
-use simcore::powertrain::Powertrain;
+use simcore::powertrain::{Demand, Powertrain, StepEnv};
 use simcore::procedures::hev::SOC_TOLERANCE;
 use simcore::procedures::{run_cycle, run_two_cycle};
 use simcore::vehicle::{build, Vehicle, VehicleSpec};
@@ -125,4 +126,47 @@ fn it_saves_more_in_the_city_than_the_bisg_and_brakes_less() {
         pe.brake_j,
         be.brake_j
     );
+}
+
+#[test]
+fn with_the_clutch_closed_the_rotor_turns_with_the_engine() {
+    // A dual-clutch box: with the launch clutch engaged the shaft from the engine to the gearbox
+    // input is rigid, and its inertia is the engine's, the rotor's and the gearbox input's.
+    let v = midsize("parallel_hev", "6DCT");
+    let Powertrain::Parallel(p) = &v.powertrain else {
+        panic!("a parallel hybrid")
+    };
+    let j_shaft =
+        p.conv.engine.inertia_kgm2 + p.machine.inertia_kgm2 + p.conv.gearbox.input_inertia_kgm2;
+    assert!(
+        p.machine.inertia_kgm2 > 0.1 * j_shaft,
+        "the rotor is a sizeable part of the shaft: {} of {j_shaft} kg·m²",
+        p.machine.inertia_kgm2
+    );
+    let prepared = p.prepare(&v.body);
+    let dt = 0.1;
+    let mut speed = 15.0;
+    let mut st = p.state_at_speed(&v.body, speed);
+    let mut checked = 0;
+    for _ in 0..60 {
+        let (w0, on) = (st.conv.w_e, st.engine_on);
+        let out = prepared.step::<true>(
+            &mut st,
+            Demand::Acceleration(0.8),
+            &StepEnv::new(speed, 0.0, dt),
+        );
+        speed = out.v_next;
+        if on && st.engine_on && st.conv.locked {
+            // The inertia torque J·dω/dt of the rigid shaft, times its mean speed, over the step.
+            let w1 = out.engine_speed_radps;
+            let expect = j_shaft * (w1 - w0) / dt * 0.5 * (w0 + w1) * dt;
+            let got = out.energy.engine_inertia_j;
+            assert!(
+                (got - expect).abs() <= 1e-9 * expect.abs().max(1.0),
+                "{speed} m/s: shaft kinetic energy {got} J, J·ω·dω gives {expect} J"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 40, "{checked} rigid engine-on steps of 60");
 }

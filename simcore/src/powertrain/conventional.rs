@@ -44,6 +44,9 @@ pub struct Conventional {
     /// Inertia turning at engine speed when the driveline is rigid (engine, converter, gearbox
     /// input), kg·m².
     j_engine_side_kgm2: f64,
+    /// Inertia turning with the crankshaft (kg·m²): the engine's, plus that of a machine coupled
+    /// to it ([`Self::with_crank_inertia`]).
+    j_crank_kgm2: f64,
 }
 
 /// State of a conventional powertrain between steps.
@@ -120,6 +123,7 @@ impl Conventional {
             + gearbox.input_inertia_kgm2;
         Ok(Self {
             j_engine_side_kgm2,
+            j_crank_kgm2: engine.inertia_kgm2,
             engine,
             converter,
             gearbox,
@@ -130,6 +134,15 @@ impl Conventional {
             deac: DeacRule::default(),
             cvt_line,
         })
+    }
+
+    /// The same powertrain with `j_kgm2` more inertia turning with the crankshaft whenever the
+    /// engine turns: a machine's rotor on the shaft between the engine clutch and the gearbox (a
+    /// parallel hybrid's), which the coupled step then accelerates with the engine.
+    pub fn with_crank_inertia(mut self, j_kgm2: f64) -> Self {
+        self.j_crank_kgm2 += j_kgm2;
+        self.j_engine_side_kgm2 += j_kgm2;
+        self
     }
 
     /// Standstill: engine idling in first gear, converter unlocked.
@@ -494,7 +507,7 @@ impl Prepared<'_> {
                 w
             }
         } else if let Some(tc) = &this.converter {
-            let j_e = this.engine.inertia_kgm2 + tc.impeller_inertia_kgm2;
+            let j_e = this.j_crank_kgm2 + tc.impeller_inertia_kgm2;
             if idling {
                 // Report Mode 1 (idle): the converter transmits nothing; the governor holds idle.
                 t_e = num::clamp(
@@ -726,7 +739,7 @@ impl Prepared<'_> {
         }
         match &pt.converter {
             Some(tc) => {
-                let j_e = pt.engine.inertia_kgm2 + tc.impeller_inertia_kgm2;
+                let j_e = pt.j_crank_kgm2 + tc.impeller_inertia_kgm2;
                 let w_star = tc.impeller_speed_for_turbine_torque(w_kin, t_slip);
                 let t_imp = tc.coupling_torques(w_star, w_kin).0;
                 (j_e * (w_star - st.w_e) / dt + t_imp + t_acc, t_slip)
@@ -808,7 +821,7 @@ impl Conventional {
         out: &mut StepOut,
     ) -> (f64, f64) {
         let idle = self.engine.idle_speed_radps;
-        let j_e = self.engine.inertia_kgm2;
+        let j_e = self.j_crank_kgm2;
         let full = matches!(demand, Demand::FullThrottle);
         let wants = full || t_in_req > 0.0;
         // Launch speed rises with the pedal: idle + 300 rpm gently, up to 2500 rpm at full pedal.

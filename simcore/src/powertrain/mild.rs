@@ -92,7 +92,12 @@ impl MildBisg {
         battery: Battery,
     ) -> crate::error::Result<Self> {
         let belt_ratio = machine.max_speed_radps / conv.engine.max_speed_radps;
+        // The belt turns the rotor with the crankshaft at all times: its inertia, reflected to
+        // the crank by the belt ratio squared, is accelerated, cranked and stopped with the engine.
+        let j_rotor = machine.inertia_kgm2 * belt_ratio * belt_ratio;
+        let conv = conv.with_crank_inertia(j_rotor);
         let j = conv.engine.inertia_kgm2
+            + j_rotor
             + conv
                 .converter
                 .as_ref()

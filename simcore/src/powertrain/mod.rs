@@ -116,8 +116,9 @@ pub struct CrankMachine {
     /// generates the difference, within its limit); `f64::NEG_INFINITY` for none.
     pub engine_min_nm: f64,
     /// Inertia of the machine's rotor at crank speed (kg·m²), on the shaft when the engine is
-    /// decoupled ([`conventional::Prepared::step_decoupled`]). With the engine coupled the step
-    /// does not add it: the driveline's engine-side inertia stands for the shaft.
+    /// decoupled ([`conventional::Prepared::step_decoupled`]). The coupled step does not read it:
+    /// a machine that turns with the engine is part of the powertrain's crank inertia
+    /// ([`conventional::Conventional::with_crank_inertia`]).
     pub rotor_inertia_kgm2: f64,
 }
 

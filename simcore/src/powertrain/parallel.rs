@@ -167,6 +167,9 @@ impl Parallel {
                 .converter
                 .as_ref()
                 .map_or(0.0, |c| c.impeller_inertia_kgm2);
+        // With the clutch closed the rotor turns with the crankshaft: the coupled step
+        // accelerates it with the engine, as the decoupled one does alone.
+        let conv = conv.with_crank_inertia(machine.inertia_kgm2);
         let (lo, hi) = battery.soc_window();
         let (cs_target, cs_half_band) = if plug_in {
             let band = num::min(PLUG_IN_CS_BAND, hi - lo);
