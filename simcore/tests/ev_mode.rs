@@ -3,11 +3,13 @@
 //! the torque converter (6AU) and with a launch clutch (6DCT). Fuel and engine work are zero to the
 //! bit, the mechanical node of the ledger closes on the machine's work, and the vehicle follows
 //! Newton with the equivalent mass of the driveline and the rotor (the engine's inertia left out),
-//! worked out here from the components.
+//! worked out here from the components. At rest, the step that skips the force balance gives the
+//! full step's state and output, after a stop and on a fresh start.
 
 use std::path::{Path, PathBuf};
 
 use simcore::control::shift_controller::ShiftState;
+use simcore::powertrain::conventional::Prepared;
 use simcore::powertrain::{ConvState, Conventional, CrankMachine, Demand, Powertrain, StepEnv};
 use simcore::vehicle::{build, Vehicle, VehicleSpec};
 
@@ -262,4 +264,45 @@ fn ev_mode_with_a_launch_clutch() {
     assert_eq!(up.newton_converter, 0);
     assert!(up.newton_rigid >= 60, "{up:?}");
     assert!(down.regen_newton >= 20, "{down:?}");
+}
+
+#[test]
+fn at_rest_the_short_step_is_the_full_step() {
+    for trans in ["6AU", "6DCT", "CVT", "8AU"] {
+        let v = midsize(trans);
+        let Powertrain::Conventional(c) = &v.powertrain else {
+            panic!("a conventional driveline")
+        };
+        let p = c.prepare(&v.body);
+        // From a fresh start, and after driving off and braking to a stop.
+        let mut fresh = c.initial_state();
+        fresh.w_e = 0.0;
+        let mut stopped = fresh;
+        let mut speed = 0.0;
+        for a in [1.5; 80].into_iter().chain([-2.5; 120]) {
+            let env = StepEnv::new(speed, 0.0, DT);
+            speed = p
+                .step_decoupled::<true>(&mut stopped, Demand::Acceleration(a), &env, &MACHINE)
+                .v_next;
+        }
+        assert_eq!(speed, 0.0, "{trans}: stops");
+        for (which, start) in [("fresh", fresh), ("after a stop", stopped)] {
+            let (mut full, mut short) = (start, start);
+            for (i, a) in [0.0, -0.5, 0.0, -1e-3].iter().cycle().take(40).enumerate() {
+                let demand = Demand::Acceleration(*a);
+                let env = StepEnv::new(0.0, 0.0, DT);
+                assert!(
+                    Prepared::decoupled_at_rest(&short, demand, &env),
+                    "{trans} {which} {i}"
+                );
+                let want = p.step_decoupled::<true>(&mut full, demand, &env, &MACHINE);
+                let got = p.step_decoupled_at_rest::<true>(&mut short, demand, &env);
+                assert_eq!(got, want, "{trans} {which}: step {i}");
+                assert!(
+                    short.same_bits(&full),
+                    "{trans} {which}: state after step {i}"
+                );
+            }
+        }
+    }
 }

@@ -52,7 +52,7 @@ use crate::components::engine::{Engine, EngineState};
 use crate::interp::Table1;
 use crate::num;
 use crate::powertrain::conventional::{self, ConvState, Conventional};
-use crate::powertrain::electric_drive::{power_limited_torque, Drive, LIMIT_MARGIN};
+use crate::powertrain::electric_drive::{power_limited_torque, Drive, Served, LIMIT_MARGIN};
 use crate::powertrain::mild::CS_POWER_FRACTION;
 use crate::powertrain::stop_start::{book_crank, book_spin_down, restarted, CrankEnergy};
 use crate::powertrain::{Body, CrankMachine, Demand, EnergyLedger, StepEnv, StepOut};
@@ -369,6 +369,21 @@ impl Prepared<'_> {
         side: Option<bool>,
     ) -> StepOut {
         let drive = self.drive();
+        if conventional::Prepared::decoupled_at_rest(&st.conv, demand, env) {
+            // Waiting at a stop: the machine at rest, the battery feeding the accessories.
+            let mut out = self
+                .conv
+                .step_decoupled_at_rest::<FULL>(&mut st.conv, demand, env);
+            let served = Served {
+                torque_nm: 0.0,
+                speed_mid_radps: 0.0,
+                electrical_w: 0.0,
+                point: self.pt.battery.point(&st.battery),
+            };
+            let state = (&mut st.battery, &mut st.heat);
+            drive.book::<FULL>(served, &mut out, state, env.dt, 0.0);
+            return out;
+        }
         let w = st.conv.w_e;
         let heat = st.heat.heat_index();
         let lim = match side {

@@ -64,24 +64,15 @@ impl Prepared<'_> {
 
         let mut alpha = 1.0;
         let mut torque_factor = None;
-        let cvt_gear;
-        let gc: &GearConst = if self.cvt {
-            st.gear = 1;
-            cvt_gear = self
-                .consts
-                .gear(this.cvt_ratio(st, v, v * self.fd_per_r, demand, body, dt));
-            &cvt_gear
-        } else {
-            let g = self.shift_gear(
-                st,
-                demand,
-                v,
-                dt,
-                &mut out,
-                (&mut alpha, &mut torque_factor),
-            );
-            &self.gears[g]
-        };
+        let mut cvt_gear = GearConst::default();
+        let gc = self.decoupled_gear(
+            st,
+            demand,
+            env,
+            &mut out,
+            (&mut alpha, &mut torque_factor),
+            &mut cvt_gear,
+        );
         let w_kin = gc.kr * v;
 
         // Inertia upstream of the start-up device (rotor, impeller), and of the rigid driveline.
@@ -197,8 +188,13 @@ impl Prepared<'_> {
                 (w_n, t)
             }
             _ => {
+                // At rest and asked to stay there the brakes hold the vehicle: the machine gives
+                // nothing (pushing against the road load's constant term would creep the vehicle
+                // forward at stall current), and the road load brings a residual speed to rest.
                 let t = if full {
                     t_hi
+                } else if idling {
+                    0.0
                 } else {
                     num::clamp(t_in_req, t_lo, t_hi)
                 };
@@ -248,6 +244,90 @@ impl Prepared<'_> {
         out.ratio = gc.k_g;
         out.locked = st.locked;
         out.idling = idling;
+        out.engine_off = true;
+        out
+    }
+
+    /// The gear of a decoupled step: the CVT's ratio, or the shift controller's gear (with the
+    /// shift's speed filter weight and torque factor).
+    #[inline(always)]
+    fn decoupled_gear<'g>(
+        &'g self,
+        st: &mut ConvState,
+        demand: Demand,
+        env: &StepEnv,
+        out: &mut StepOut,
+        filter: (&mut f64, &mut Option<f64>),
+        cvt_gear: &'g mut GearConst,
+    ) -> &'g GearConst {
+        let (v, dt) = (env.v, env.dt);
+        if self.cvt {
+            st.gear = 1;
+            *cvt_gear = self.consts.gear(self.pt.cvt_ratio(
+                st,
+                v,
+                v * self.fd_per_r,
+                demand,
+                self.body,
+                dt,
+            ));
+            cvt_gear
+        } else {
+            let g = self.shift_gear(st, demand, v, dt, out, filter);
+            &self.gears[g]
+        }
+    }
+
+    /// Whether a decoupled step is at rest: vehicle and shaft stopped, on the flat, asked to stay
+    /// stopped (a deceleration or none). Then the brakes hold the vehicle, the machine gives
+    /// nothing and nothing moves: [`Self::step_decoupled_at_rest`] is that step.
+    #[inline(always)]
+    pub fn decoupled_at_rest(st: &ConvState, demand: Demand, env: &StepEnv) -> bool {
+        matches!(demand, Demand::Acceleration(a) if a <= 0.0)
+            && env.v == 0.0
+            && st.w_e == 0.0
+            && env.grade == 0.0
+    }
+
+    /// [`Self::step_decoupled`] at rest ([`Self::decoupled_at_rest`]), without the force balance
+    /// whose every term is zero there: the controller's state moves as in the full step (the
+    /// shift controller, the CVT's ratio, lock-up, the pedals and timers), the vehicle and the
+    /// shaft stay stopped and no energy flows. A waiting hybrid takes this step for most of its
+    /// stops; `simcore`'s tests check it against the full step.
+    pub fn step_decoupled_at_rest<const FULL: bool>(
+        &self,
+        st: &mut ConvState,
+        demand: Demand,
+        env: &StepEnv,
+    ) -> StepOut {
+        let this = self.pt;
+        let mut out = StepOut::default();
+        let (mut alpha, mut torque_factor) = (1.0, None);
+        let mut cvt_gear = GearConst::default();
+        let gc = *self.decoupled_gear(
+            st,
+            demand,
+            env,
+            &mut out,
+            (&mut alpha, &mut torque_factor),
+            &mut cvt_gear,
+        );
+        let idle = this.engine.idle_speed_radps;
+        st.locked = if self.cvt {
+            this.lockup.cvt_locked(0.0, 0.0, idle)
+        } else if this.converter.is_some() {
+            this.lockup.locked(st.gear, 0.0, idle)
+        } else {
+            true
+        };
+        st.brake_time_s = 0.0;
+        st.deac = false;
+        st.dw_e = 0.0;
+        st.pedal = 0.0;
+        out.gear = st.gear;
+        out.ratio = gc.k_g;
+        out.locked = st.locked;
+        out.idling = true;
         out.engine_off = true;
         out
     }
