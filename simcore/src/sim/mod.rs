@@ -165,7 +165,7 @@ fn run_loop<const FULL: bool, M: StepModel>(
         acc.add::<FULL>(&out, v, trace_v[1], dt, band);
         if FULL {
             if let Some(tr) = trace.as_mut() {
-                tr.push(t[1], trace_v[1], &out, dt);
+                tr.push(t[1], trace_v[1], &out, dt, M::soc(&st));
             }
         }
         v = out.v_next;

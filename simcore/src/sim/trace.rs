@@ -31,6 +31,13 @@ pub struct Trace {
     pub fuel_cut: Vec<bool>,
     /// Cylinders deactivated.
     pub deac: Vec<bool>,
+    /// Torque of the electric machine (N·m at the machine, positive motoring); zero without one.
+    pub machine_torque_nm: Vec<f64>,
+    /// Net chemical power drawn from the traction battery over the step, `V_oc·I` (W, negative
+    /// when charging); zero without one.
+    pub battery_power_w: Vec<f64>,
+    /// Traction battery SOC at the end of the step; `None` without a traction battery.
+    pub soc: Vec<Option<f64>>,
 }
 
 impl Trace {
@@ -49,11 +56,14 @@ impl Trace {
             locked: Vec::with_capacity(n),
             fuel_cut: Vec::with_capacity(n),
             deac: Vec::with_capacity(n),
+            machine_torque_nm: Vec::with_capacity(n),
+            battery_power_w: Vec::with_capacity(n),
+            soc: Vec::with_capacity(n),
         }
     }
 
-    /// Appends one step.
-    pub fn push(&mut self, t: f64, trace_v: f64, o: &StepOut, dt: f64) {
+    /// Appends one step (`soc` at its end).
+    pub fn push(&mut self, t: f64, trace_v: f64, o: &StepOut, dt: f64, soc: Option<f64>) {
         self.time_s.push(t);
         self.trace_speed_mps.push(trace_v);
         self.speed_mps.push(o.v_next);
@@ -67,16 +77,21 @@ impl Trace {
         self.locked.push(o.locked);
         self.fuel_cut.push(o.fuel_cut);
         self.deac.push(o.deac);
+        self.machine_torque_nm.push(o.machine_torque_nm);
+        self.battery_power_w
+            .push(if dt > 0.0 { o.battery_j / dt } else { 0.0 });
+        self.soc.push(soc);
     }
 
-    /// The trace as CSV text (SI units, one row per step).
+    /// The trace as CSV text (SI units, one row per step; the SOC cell empty without a traction
+    /// battery).
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
-            "time_s,trace_speed_mps,speed_mps,engine_speed_radps,engine_torque_nm,fuel_rate_kgps,gear,accel_pedal,brake_pedal,locked,fuel_cut,deac\n",
+            "time_s,trace_speed_mps,speed_mps,engine_speed_radps,engine_torque_nm,fuel_rate_kgps,gear,accel_pedal,brake_pedal,locked,fuel_cut,deac,machine_torque_nm,battery_power_w,soc\n",
         );
         for i in 0..self.time_s.len() {
             s.push_str(&format!(
-                "{:.2},{:.4},{:.4},{:.3},{:.3},{:.6e},{},{:.4},{:.4},{},{},{}\n",
+                "{:.2},{:.4},{:.4},{:.3},{:.3},{:.6e},{},{:.4},{:.4},{},{},{},{:.3},{:.2},{}\n",
                 self.time_s[i],
                 self.trace_speed_mps[i],
                 self.speed_mps[i],
@@ -88,7 +103,10 @@ impl Trace {
                 self.brake_pedal[i],
                 self.locked[i] as u8,
                 self.fuel_cut[i] as u8,
-                self.deac[i] as u8
+                self.deac[i] as u8,
+                self.machine_torque_nm[i],
+                self.battery_power_w[i],
+                self.soc[i].map_or_else(String::new, |x| format!("{x:.6}"))
             ));
         }
         s
