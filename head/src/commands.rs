@@ -83,6 +83,21 @@ fn cycle_json(r: &CycleResult) -> Value {
 }
 
 fn cycle_line(out: &mut String, r: &CycleResult) {
+    if let (0.0, Some(soc_end)) = (r.fuel_kg, r.soc_end.filter(|_| r.mpg.is_infinite())) {
+        // Electric only (a BEV): the battery's energy instead of fuel.
+        let _ = writeln!(
+            out,
+            "{:<8} {:>7.3} mi {:>7.1} Wh/mi (battery, DC)  eff {:>4.1} %  SOC {:.4} -> {:.4}  trace miss {:>5.1} s",
+            r.cycle,
+            r.distance_m / M_PER_MILE,
+            r.battery_j / 3600.0 / (r.distance_m / M_PER_MILE),
+            r.energy.map_or(f64::NAN, |e| e.machine_work_j / e.battery_internal_j) * 100.0,
+            r.soc_start.unwrap_or(f64::NAN),
+            soc_end,
+            r.trace_miss_s
+        );
+        return;
+    }
     let _ = writeln!(
         out,
         "{:<8} {:>7.3} mi {:>7.2} mpg {:>6.2} L/100km {:>6.1} gCO2/mi  eff {:>4.1} %  shifts {:>3} (up {:>3})  lock-up {:>5.1} %  fuel cut {:>6.1} s  deac {:>6.1} s  trace miss {:>5.1} s",
@@ -146,6 +161,19 @@ pub fn simulate(a: &SimulateArgs) -> Result<String> {
         let procedure: Procedure = a.procedure.parse()?;
         let mut cycles: Vec<CycleResult> = Vec::new();
         match procedure {
+            Procedure::Epa2Cycle
+                if matches!(veh.powertrain, simcore::powertrain::Powertrain::Bev(_)) =>
+            {
+                let _ = writeln!(out, "{}", veh.name);
+                bev_lines(&mut out, &mut obj, &veh, a.step)?;
+                for c in [BuiltinCycle::Udds, BuiltinCycle::Hwfet] {
+                    let (r, t) = run_cycle(&veh, c, a.step, record)?;
+                    if let Some(t) = t {
+                        traces.push((c.to_string(), t));
+                    }
+                    cycles.push(r);
+                }
+            }
             Procedure::Epa2Cycle => {
                 let (r, two_traces) = run_two_cycle_traced(&veh, a.step, record)?;
                 let _ = writeln!(
@@ -290,6 +318,51 @@ fn phev_lines(out: &mut String, obj: &mut Value, veh: &Vehicle, step: f64) -> Re
         "utility_factor": { "city": p.city.part.uf_cd, "highway": p.highway.part.uf_cd },
         "cd_cycles": { "udds": p.city.cycles.len(), "hwfet": p.highway.cycles.len() },
         "cd_range_mi": { "udds": p.city.part.range.r_cdc_mi(), "hwfet": p.highway.part.range.r_cdc_mi() },
+    });
+    Ok(())
+}
+
+/// The BEV test's lines and JSON (SAE J1634 multi-cycle test from a full charge).
+fn bev_lines(out: &mut String, obj: &mut Value, veh: &Vehicle, step: f64) -> Result<()> {
+    let t = simcore::procedures::bev_test::run_bev_test(veh, step)?;
+    let wh = simcore::procedures::phev::j_per_m_to_wh_per_mi;
+    let mi = |m: f64| m / M_PER_MILE;
+    let _ = writeln!(
+        out,
+        "SAE J1634 multi-cycle test: usable battery energy {:.2} kWh (SOC {:.3} -> {:.3}), recharge {:.2} kWh from the wall, {} segments, {:.1} mi driven",
+        t.usable_battery_j / 3.6e6,
+        t.soc.0,
+        t.soc.1,
+        t.recharge_ac_j / 3.6e6,
+        t.segments.len(),
+        mi(t.test_distance_m)
+    );
+    let _ = writeln!(
+        out,
+        "range: UDDS {:.1} mi, HWFET {:.1} mi, combined (55/45) {:.1} mi",
+        mi(t.range_m.0),
+        mi(t.range_m.1),
+        mi(t.range_m.2)
+    );
+    let _ = writeln!(
+        out,
+        "consumption: UDDS {:.1} Wh/mi (wall {:.1}), HWFET {:.1} Wh/mi (wall {:.1}), combined {:.1} Wh/mi (wall {:.1})",
+        wh(t.dc_j_per_m.0),
+        wh(t.ac_j_per_m.0),
+        wh(t.dc_j_per_m.1),
+        wh(t.ac_j_per_m.1),
+        wh(t.dc_j_per_m.2),
+        wh(t.ac_j_per_m.2)
+    );
+    obj["bev_test"] = json!({
+        "usable_battery_kwh": t.usable_battery_j / 3.6e6,
+        "recharge_wall_kwh": t.recharge_ac_j / 3.6e6,
+        "range_mi": { "udds": mi(t.range_m.0), "hwfet": mi(t.range_m.1), "combined": mi(t.range_m.2) },
+        "battery_wh_per_mi": { "udds": wh(t.dc_j_per_m.0), "hwfet": wh(t.dc_j_per_m.1), "combined": wh(t.dc_j_per_m.2) },
+        "wall_wh_per_mi": { "udds": wh(t.ac_j_per_m.0), "hwfet": wh(t.ac_j_per_m.1), "combined": wh(t.ac_j_per_m.2) },
+        "test_distance_mi": mi(t.test_distance_m),
+        "soc": [t.soc.0, t.soc.1],
+        "segments": t.segments,
     });
     Ok(())
 }

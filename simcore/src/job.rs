@@ -314,13 +314,15 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
     let veh = build(&spec, dir)?;
     let mut sized = SizedValues::default();
     // The sized (or inherited) value itself, so dependents carry their reference's bits.
-    sized.set(
-        Knob::EnginePowerKw,
-        spec.engine()
-            .and_then(|e| e.power_kw)
-            .unwrap_or_else(|| veh.powertrain_peak_power_kw()),
-    );
-    sized.set(Knob::EngineMassKg, veh.masses.engine_kg);
+    if veh.powertrain.driveline().is_some() {
+        sized.set(
+            Knob::EnginePowerKw,
+            spec.engine()
+                .and_then(|e| e.power_kw)
+                .unwrap_or_else(|| veh.powertrain_peak_power_kw()),
+        );
+        sized.set(Knob::EngineMassKg, veh.masses.engine_kg);
+    }
     match &veh.powertrain {
         crate::powertrain::Powertrain::Micro(m) => {
             sized.set(Knob::BatteryMassKg, m.battery_mass_kg);
@@ -342,6 +344,13 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
             sized.set(Knob::BatteryPowerKw, p.rating.battery_power_kw);
             sized.set(Knob::BatteryMassKg, p.battery.mass_kg());
             sized.set(Knob::BatteryCostUsd, p.battery.cost_usd());
+        }
+        crate::powertrain::Powertrain::Bev(b) => {
+            sized.set(Knob::MotorPowerKw, b.rating.motor_power_kw);
+            sized.set(Knob::BatteryEnergyKwh, b.rating.battery_energy_kwh);
+            sized.set(Knob::BatteryPowerKw, b.rating.battery_power_kw);
+            sized.set(Knob::BatteryMassKg, b.battery.mass_kg());
+            sized.set(Knob::BatteryCostUsd, b.battery.cost_usd());
         }
         crate::powertrain::Powertrain::Conventional(_) => {}
     }

@@ -4,6 +4,7 @@
 //! and plug-in hybrid. The report's other electrified powertrains (split hybrids and plug-ins,
 //! E-REV, fuel cell, BEV) come as members of their own.
 
+pub mod bev;
 pub mod conventional;
 mod coupling;
 pub mod electric_drive;
@@ -34,6 +35,8 @@ pub enum Powertrain {
     MildBisg(Box<MildBisg>),
     /// A pre-transmission parallel hybrid or plug-in hybrid.
     Parallel(Box<Parallel>),
+    /// A battery-electric vehicle.
+    Bev(Box<bev::Bev>),
 }
 
 /// Powertrain state carried between steps (one member per powertrain).
@@ -47,6 +50,8 @@ pub enum PowertrainState {
     MildBisg(MildState),
     /// State of a parallel hybrid.
     Parallel(ParallelState),
+    /// State of a BEV.
+    Bev(bev::BevState),
 }
 
 impl PowertrainState {
@@ -55,6 +60,7 @@ impl PowertrainState {
         match self {
             PowertrainState::MildBisg(s) => Some(s.battery.soc),
             PowertrainState::Parallel(s) => Some(s.battery.soc),
+            PowertrainState::Bev(s) => Some(s.battery.soc),
             _ => None,
         }
     }
@@ -194,6 +200,8 @@ pub enum Prepared<'a> {
     MildBisg(mild::Prepared<'a>),
     /// A parallel hybrid.
     Parallel(parallel::Prepared<'a>),
+    /// A BEV.
+    Bev(bev::Prepared<'a>),
 }
 
 impl Prepared<'_> {
@@ -214,6 +222,7 @@ impl Prepared<'_> {
             (Prepared::Micro(p), PowertrainState::Micro(s)) => p.step::<FULL>(s, demand, env),
             (Prepared::MildBisg(p), PowertrainState::MildBisg(s)) => p.step::<FULL>(s, demand, env),
             (Prepared::Parallel(p), PowertrainState::Parallel(s)) => p.step::<FULL>(s, demand, env),
+            (Prepared::Bev(p), PowertrainState::Bev(s)) => p.step::<FULL>(s, demand, env),
             _ => mismatched_state(),
         }
     }
@@ -227,6 +236,7 @@ impl Powertrain {
             Powertrain::Micro(m) => PowertrainState::Micro(m.initial_state()),
             Powertrain::MildBisg(m) => PowertrainState::MildBisg(m.initial_state(None)),
             Powertrain::Parallel(p) => PowertrainState::Parallel(p.initial_state(None)),
+            Powertrain::Bev(b) => PowertrainState::Bev(b.initial_state(None)),
         }
     }
 
@@ -237,6 +247,11 @@ impl Powertrain {
             Powertrain::Micro(m) => PowertrainState::Micro(m.state_at_speed(body, v)),
             Powertrain::MildBisg(m) => PowertrainState::MildBisg(m.state_at_speed(body, v)),
             Powertrain::Parallel(p) => PowertrainState::Parallel(p.state_at_speed(body, v)),
+            // A BEV's state does not depend on its speed: one body, no gear.
+            Powertrain::Bev(b) => {
+                let _ = (body, v);
+                PowertrainState::Bev(b.initial_state(None))
+            }
         }
     }
 
@@ -247,6 +262,7 @@ impl Powertrain {
             Powertrain::Micro(m) => Prepared::Micro(m.prepare(body)),
             Powertrain::MildBisg(m) => Prepared::MildBisg(m.prepare(body)),
             Powertrain::Parallel(p) => Prepared::Parallel(p.prepare(body)),
+            Powertrain::Bev(b) => Prepared::Bev(b.prepare(body)),
         }
     }
 
@@ -258,6 +274,7 @@ impl Powertrain {
             Powertrain::Micro(m) => Some(&m.conv),
             Powertrain::MildBisg(m) => Some(&m.conv),
             Powertrain::Parallel(p) => Some(&p.conv),
+            Powertrain::Bev(_) => None,
         }
     }
 
@@ -269,6 +286,7 @@ impl Powertrain {
             Powertrain::MildBisg(_) => "bisg",
             Powertrain::Parallel(p) if p.plug_in => "parallel_phev",
             Powertrain::Parallel(_) => "parallel_hev",
+            Powertrain::Bev(_) => "bev",
         }
     }
 
@@ -283,6 +301,7 @@ impl Powertrain {
                 st.depleting &= depleting;
                 PowertrainState::Parallel(st)
             }
+            Powertrain::Bev(b) => PowertrainState::Bev(b.initial_state(Some(soc))),
             _ => self.initial_state(),
         }
     }
@@ -292,6 +311,7 @@ impl Powertrain {
         match self {
             Powertrain::MildBisg(m) => Some((m.battery.soc_window(), m.soc_target())),
             Powertrain::Parallel(p) => Some((p.battery.soc_window(), p.soc_target())),
+            Powertrain::Bev(b) => Some((b.battery.soc_window(), b.battery.soc_window().1)),
             _ => None,
         }
     }
@@ -413,6 +433,25 @@ impl StepModel for parallel::Prepared<'_> {
     }
     fn depleting(st: &ParallelState) -> bool {
         st.depleting
+    }
+}
+
+impl StepModel for bev::Prepared<'_> {
+    type State = bev::BevState;
+    #[inline(always)]
+    fn step_model<const FULL: bool>(
+        &self,
+        st: &mut bev::BevState,
+        demand: Demand,
+        env: &StepEnv,
+    ) -> StepOut {
+        self.step::<FULL>(st, demand, env)
+    }
+    fn same_bits(a: &bev::BevState, b: &bev::BevState) -> bool {
+        a.same_bits(b)
+    }
+    fn soc(st: &bev::BevState) -> Option<f64> {
+        Some(st.battery.soc)
     }
 }
 

@@ -2,6 +2,7 @@
 //! procedure with the cold-start correction of Table 72, single cycles, and the performance tests
 //! used by sizing.
 
+pub mod bev_test;
 pub mod cold_start;
 pub mod epa_two_cycle;
 pub mod hev;

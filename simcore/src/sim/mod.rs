@@ -87,6 +87,7 @@ fn run<const FULL: bool>(
         (Prepared::Parallel(p), PowertrainState::Parallel(s)) => {
             run_loop::<FULL, _>(veh, &p, s, cyc, opts)
         }
+        (Prepared::Bev(p), PowertrainState::Bev(s)) => run_loop::<FULL, _>(veh, &p, s, cyc, opts),
         _ => unreachable!("a powertrain's initial state is its own kind"),
     }
 }

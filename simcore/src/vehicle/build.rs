@@ -93,13 +93,10 @@ fn catalog_engine_map(
 
 /// Builds a vehicle. `base_dir` resolves relative file names in the spec (the vehicle file's folder).
 pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
-    let class = match (spec.class, spec.performance) {
-        (Some(c), p) => Some(ClassData::get(
-            c,
-            p.unwrap_or(crate::catalog::classes::Performance::Base),
-        )?),
-        (None, _) => None,
-    };
+    let class = class_data(spec)?;
+    if let PowertrainSpec::Bev(b) = &spec.powertrain {
+        return super::build_bev::build_bev(spec, b, class.as_ref());
+    }
     let field = |f: &str, reason: String| Error::Spec {
         file: "vehicle".into(),
         field: f.into(),
@@ -206,30 +203,8 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
         _ => 0.0,
     };
 
-    // Technology levels.
-    let level = |name: &Option<String>| -> Result<f64> {
-        match name {
-            Some(n) => Ok(LevelEffect::get(n.parse()?, Fleet::LightDuty)?.reduction),
-            None => Ok(0.0),
-        }
-    };
-    let mr = level(&spec.levels.mass_reduction)?;
-    let aero = level(&spec.levels.aero)?;
-    let roll = level(&spec.levels.rolling)?;
-
-    // Glider and masses; mass reduction lightens every glider system but the safety systems.
-    let b = &spec.body;
-    let g = class.map(|c| c.glider);
-    let pick = |v: Option<f64>, d: Option<f64>| v.or(d).unwrap_or(0.0);
-    let lightened = pick(b.body_kg, g.map(|g| g.body_kg))
-        + pick(b.chassis_kg, g.map(|g| g.chassis_kg))
-        + pick(b.interior_kg, g.map(|g| g.interior_kg))
-        + pick(b.thermal_kg, g.map(|g| g.thermal_kg))
-        + pick(b.brakes_kg, g.map(|g| g.brakes_kg))
-        + pick(b.steering_kg, g.map(|g| g.steering_kg))
-        + pick(b.electrical_kg, g.map(|g| g.electrical_kg))
-        + b.other_kg.unwrap_or(0.0);
-    let glider_kg = lightened * (1.0 - mr) + pick(b.safety_kg, g.map(|g| g.safety_kg));
+    let levels = Levels::of(spec)?;
+    let glider_kg = glider_kg(spec, class.as_ref(), levels.mass_reduction);
     // A micro-HEV's 12 V battery (Tables 23-24; the gasoline column unless the engine burns
     // diesel); without a class, the midsize base vehicle's.
     let micro_battery = if matches!(spec.powertrain, PowertrainSpec::Micro(_)) {
@@ -294,80 +269,19 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
             .as_ref()
             .map_or(0.0, |p| p.battery.mass_kg() + p.machine.mass_kg);
     let curb_kg = glider_kg + engine_kg + gearbox_kg + tc_kg + fd_kg + battery_kg;
-    let r = &spec.road_load;
-    let (road_load, test_kg) = if let (Some(a), Some(bb), Some(c), Some(etw)) =
-        (r.a_lbf, r.b_lbf_per_mph, r.c_lbf_per_mph2, r.etw_lb)
-    {
-        final_drive.spin_in_road_load = true;
-        (RoadLoad::from_coastdown_lbf(a, bb, c), etw * KG_PER_LB)
-    } else {
-        if glider_kg <= 0.0 {
-            return Err(field("body", "give the glider masses or a `class`".into()));
-        }
-        let cd = r.cd.or(class.map(|c| c.cd)).unwrap_or(0.3) * (1.0 - aero);
-        let area = r
-            .frontal_area_m2
-            .or(class.map(|c| c.frontal_area_m2))
-            .unwrap_or(2.3);
-        (
-            RoadLoad::Physical {
-                cd,
-                frontal_area_m2: area,
-            },
-            curb_kg + b.test_load_kg.unwrap_or(TEST_LOAD_KG),
-        )
-    };
-    let chassis = Chassis {
-        mass_kg: test_kg,
-        road_load,
-    };
-    chassis.validate()?;
-    let radius = spec
-        .wheel
-        .radius_m
-        .or(class.map(|c| c.wheel_radius_m))
-        .ok_or_else(|| {
-            field(
-                "wheel.radius_m",
-                "required when no `class` gives a default".into(),
-            )
-        })?;
-    let inertia = spec
-        .wheel
-        .inertia_kgm2
-        .unwrap_or_else(|| Wheel::default_inertia_kgm2(radius));
-    let wheel = Wheel {
-        radius_m: radius,
-        rr_c1: r.rr_c1.unwrap_or(Wheel::REPORT_RR_C1) * (1.0 - roll),
-        rr_c2_s_per_m: r.rr_c2_s_per_m.unwrap_or(Wheel::REPORT_RR_C2) * (1.0 - roll),
-        inertia_kgm2: inertia,
-        driven_inertia_kgm2: 0.5 * inertia,
-        max_brake_torque_nm: Wheel::MAX_BRAKE_TORQUE_NM,
-        traction_coefficient: Wheel::TRACTION_COEFFICIENT,
-    };
-    wheel.validate()?;
+    let (chassis, wheel) = chassis_and_wheel(spec, class.as_ref(), &levels, glider_kg, curb_kg)?;
+    final_drive.spin_in_road_load = chassis.road_load.is_coastdown();
+    let test_kg = chassis.mass_kg;
+    let radius = wheel.radius_m;
     let electrified = match spec.powertrain {
         PowertrainSpec::Micro(_) => Some(ElectrifiedPowertrain::Micro),
         PowertrainSpec::Bisg(_) => Some(ElectrifiedPowertrain::MildBisg),
         PowertrainSpec::ParallelHev(_) => Some(ElectrifiedPowertrain::ParallelHev),
         PowertrainSpec::ParallelPhev(_) => Some(ElectrifiedPowertrain::ParallelPhev),
         PowertrainSpec::Conventional(_) => None,
+        PowertrainSpec::Bev(_) => Some(ElectrifiedPowertrain::Bev),
     };
-    // Table 71: the HEV column for micro, mild and parallel hybrids, the PHEV column for plug-ins,
-    // the conventional column otherwise.
-    let class_accessory_w = match (&class, electrified) {
-        (Some(c), Some(p)) => Some(electrified_accessory_load_w(c.class, c.performance, p)?),
-        (Some(c), None) => Some(c.accessory_conventional_w),
-        (None, _) => None,
-    };
-    let accessories = Accessories {
-        power_w: spec
-            .accessories
-            .power_w
-            .or(class_accessory_w)
-            .unwrap_or(250.0),
-    };
-    accessories.validate()?;
+    let accessories = accessories(spec, class.as_ref(), electrified)?;
 
     // Controls.
     let n = gearbox.n_gears();
@@ -414,23 +328,7 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
     };
     let conv = Conventional::new(engine, converter, gearbox, final_drive, shift)?;
 
-    let targets = match (
-        spec.targets.zero_to_sixty_s,
-        spec.targets.fifty_to_eighty_s,
-        &class,
-    ) {
-        (a, b, Some(c)) => Some((a.unwrap_or(c.target_0_60_s), b.unwrap_or(c.target_50_80_s))),
-        (Some(a), Some(b), None) => Some((a, b)),
-        _ => None,
-    }
-    .map(|(a, b)| Targets {
-        zero_to_sixty_s: a,
-        fifty_to_eighty_s: b,
-        grade_speed_mps: mph_to_mps(65.0),
-        grade: 0.06,
-        min_top_speed_mps: class.map(|c| mph_to_mps(c.min_top_speed_mph)),
-        payload_kg: class.map_or(0.0, |c| c.payload_kg),
-    });
+    let targets = targets(spec, class.as_ref());
 
     // A vehicle given by its coastdown curve (a measured vehicle) takes the cold start per unit of
     // displacement; one built from its class keeps the report's Table 72 (`procedures::cold_start`).
@@ -494,6 +392,170 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
             gvwr_kg: gvwr_kg(curb_kg),
         },
         targets,
+    })
+}
+
+/// The class's catalog data, where the file names a class.
+fn class_data(spec: &VehicleSpec) -> Result<Option<ClassData>> {
+    match (spec.class, spec.performance) {
+        (Some(c), p) => Ok(Some(ClassData::get(c, p.unwrap_or(Performance::Base))?)),
+        (None, _) => Ok(None),
+    }
+}
+
+/// The technology levels' reductions (fractions): mass, drag, rolling resistance.
+pub(super) struct Levels {
+    pub mass_reduction: f64,
+    pub aero: f64,
+    pub rolling: f64,
+}
+
+impl Levels {
+    pub(super) fn of(spec: &VehicleSpec) -> Result<Self> {
+        let level = |name: &Option<String>| -> Result<f64> {
+            match name {
+                Some(n) => Ok(LevelEffect::get(n.parse()?, Fleet::LightDuty)?.reduction),
+                None => Ok(0.0),
+            }
+        };
+        Ok(Self {
+            mass_reduction: level(&spec.levels.mass_reduction)?,
+            aero: level(&spec.levels.aero)?,
+            rolling: level(&spec.levels.rolling)?,
+        })
+    }
+}
+
+/// The glider's mass (kg): the file's systems or the class's (Tables 47-54); mass reduction `mr`
+/// lightens every glider system but the safety systems.
+pub(super) fn glider_kg(spec: &VehicleSpec, class: Option<&ClassData>, mr: f64) -> f64 {
+    let b = &spec.body;
+    let g = class.map(|c| c.glider);
+    let pick = |v: Option<f64>, d: Option<f64>| v.or(d).unwrap_or(0.0);
+    let lightened = pick(b.body_kg, g.map(|g| g.body_kg))
+        + pick(b.chassis_kg, g.map(|g| g.chassis_kg))
+        + pick(b.interior_kg, g.map(|g| g.interior_kg))
+        + pick(b.thermal_kg, g.map(|g| g.thermal_kg))
+        + pick(b.brakes_kg, g.map(|g| g.brakes_kg))
+        + pick(b.steering_kg, g.map(|g| g.steering_kg))
+        + pick(b.electrical_kg, g.map(|g| g.electrical_kg))
+        + b.other_kg.unwrap_or(0.0);
+    lightened * (1.0 - mr) + pick(b.safety_kg, g.map(|g| g.safety_kg))
+}
+
+/// The chassis (road load and test mass: curb plus the test load, or the file's ETW with its
+/// coastdown curve) and the wheel, with the drag and rolling levels applied.
+pub(super) fn chassis_and_wheel(
+    spec: &VehicleSpec,
+    class: Option<&ClassData>,
+    levels: &Levels,
+    glider_kg: f64,
+    curb_kg: f64,
+) -> Result<(Chassis, Wheel)> {
+    let field = |f: &str, reason: String| Error::Spec {
+        file: "vehicle".into(),
+        field: f.into(),
+        reason,
+    };
+    let (aero, roll) = (levels.aero, levels.rolling);
+    let b = &spec.body;
+    let r = &spec.road_load;
+    let (road_load, test_kg) = if let (Some(a), Some(bb), Some(c), Some(etw)) =
+        (r.a_lbf, r.b_lbf_per_mph, r.c_lbf_per_mph2, r.etw_lb)
+    {
+        (RoadLoad::from_coastdown_lbf(a, bb, c), etw * KG_PER_LB)
+    } else {
+        if glider_kg <= 0.0 {
+            return Err(field("body", "give the glider masses or a `class`".into()));
+        }
+        let cd = r.cd.or(class.map(|c| c.cd)).unwrap_or(0.3) * (1.0 - aero);
+        let area = r
+            .frontal_area_m2
+            .or(class.map(|c| c.frontal_area_m2))
+            .unwrap_or(2.3);
+        (
+            RoadLoad::Physical {
+                cd,
+                frontal_area_m2: area,
+            },
+            curb_kg + b.test_load_kg.unwrap_or(TEST_LOAD_KG),
+        )
+    };
+    let chassis = Chassis {
+        mass_kg: test_kg,
+        road_load,
+    };
+    chassis.validate()?;
+    let radius = spec
+        .wheel
+        .radius_m
+        .or(class.map(|c| c.wheel_radius_m))
+        .ok_or_else(|| {
+            field(
+                "wheel.radius_m",
+                "required when no `class` gives a default".into(),
+            )
+        })?;
+    let inertia = spec
+        .wheel
+        .inertia_kgm2
+        .unwrap_or_else(|| Wheel::default_inertia_kgm2(radius));
+    let wheel = Wheel {
+        radius_m: radius,
+        rr_c1: r.rr_c1.unwrap_or(Wheel::REPORT_RR_C1) * (1.0 - roll),
+        rr_c2_s_per_m: r.rr_c2_s_per_m.unwrap_or(Wheel::REPORT_RR_C2) * (1.0 - roll),
+        inertia_kgm2: inertia,
+        driven_inertia_kgm2: 0.5 * inertia,
+        max_brake_torque_nm: Wheel::MAX_BRAKE_TORQUE_NM,
+        traction_coefficient: Wheel::TRACTION_COEFFICIENT,
+    };
+    wheel.validate()?;
+    Ok((chassis, wheel))
+}
+
+/// The accessory load on the bus: the file's, or Table 71's column for the powertrain (the HEV
+/// column for micro, mild and parallel hybrids, the PHEV column for plug-ins, the BEV column for
+/// BEVs, the conventional column otherwise).
+pub(super) fn accessories(
+    spec: &VehicleSpec,
+    class: Option<&ClassData>,
+    electrified: Option<ElectrifiedPowertrain>,
+) -> Result<Accessories> {
+    let class_accessory_w = match (class, electrified) {
+        (Some(c), Some(p)) => Some(electrified_accessory_load_w(c.class, c.performance, p)?),
+        (Some(c), None) => Some(c.accessory_conventional_w),
+        (None, _) => None,
+    };
+    let accessories = Accessories {
+        power_w: spec
+            .accessories
+            .power_w
+            .or(class_accessory_w)
+            .unwrap_or(250.0),
+    };
+    accessories.validate()?;
+    Ok(accessories)
+}
+
+/// The sizing targets: the file's, or the class's (Table 73), with the report's gradeability (6 %
+/// at 65 mph), top speed and payload.
+pub(super) fn targets(spec: &VehicleSpec, class: Option<&ClassData>) -> Option<Targets> {
+    match (
+        spec.targets.zero_to_sixty_s,
+        spec.targets.fifty_to_eighty_s,
+        class,
+    ) {
+        (a, b, Some(c)) => Some((a.unwrap_or(c.target_0_60_s), b.unwrap_or(c.target_50_80_s))),
+        (Some(a), Some(b), None) => Some((a, b)),
+        _ => None,
+    }
+    .map(|(a, b)| Targets {
+        zero_to_sixty_s: a,
+        fifty_to_eighty_s: b,
+        grade_speed_mps: mph_to_mps(65.0),
+        grade: 0.06,
+        min_top_speed_mps: class.map(|c| mph_to_mps(c.min_top_speed_mph)),
+        payload_kg: class.map_or(0.0, |c| c.payload_kg),
     })
 }
 

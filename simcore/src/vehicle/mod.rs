@@ -4,7 +4,9 @@
 //! Layout: `spec` (the vehicle file), `powertrain_spec` (its tagged `[powertrain]` section), `build` (spec to vehicle), `epa_testcar` (rows of EPA's
 //! Test Car List to vehicle files, by documented rules).
 
+pub mod bev_spec;
 pub mod build;
+mod build_bev;
 pub mod epa_testcar;
 mod parts;
 pub mod powertrain_spec;

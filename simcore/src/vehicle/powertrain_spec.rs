@@ -19,6 +19,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::bev_spec::{check_bev, BevSpec};
 use super::spec::{EngineSpec, TransmissionSpec};
 use crate::catalog::electrification::{ElectrifiedPowertrain, Fleet, Motor};
 use crate::components::battery::BatteryParams;
@@ -44,6 +45,9 @@ pub enum PowertrainSpec {
     ParallelHev(Box<ParallelSpec>),
     /// A parallel plug-in hybrid, PHEV20 or PHEV50 (`aer_mi`; Tables 18-19, 28-31).
     ParallelPhev(Box<ParallelSpec>),
+    /// A battery-electric vehicle, BEV150-400 (`range_mi`): one machine, a single reduction, a
+    /// BatPaC BEV pack, no engine (Tables 20-22, 32-37, 57-58, 68-69).
+    Bev(Box<BevSpec>),
 }
 
 /// The components of a parallel hybrid or plug-in hybrid. The machine and the battery are the
@@ -203,6 +207,7 @@ impl PowertrainSpec {
             PowertrainSpec::Bisg(_) => "bisg",
             PowertrainSpec::ParallelHev(_) => "parallel_hev",
             PowertrainSpec::ParallelPhev(_) => "parallel_phev",
+            PowertrainSpec::Bev(_) => "bev",
         }
     }
 
@@ -212,6 +217,7 @@ impl PowertrainSpec {
             PowertrainSpec::Conventional(c) | PowertrainSpec::Micro(c) => Some(&c.engine),
             PowertrainSpec::Bisg(b) => Some(&b.engine),
             PowertrainSpec::ParallelHev(p) | PowertrainSpec::ParallelPhev(p) => Some(&p.engine),
+            PowertrainSpec::Bev(_) => None,
         }
     }
 
@@ -221,6 +227,7 @@ impl PowertrainSpec {
             PowertrainSpec::Conventional(c) | PowertrainSpec::Micro(c) => Some(&mut c.engine),
             PowertrainSpec::Bisg(b) => Some(&mut b.engine),
             PowertrainSpec::ParallelHev(p) | PowertrainSpec::ParallelPhev(p) => Some(&mut p.engine),
+            PowertrainSpec::Bev(_) => None,
         }
     }
 
@@ -232,6 +239,7 @@ impl PowertrainSpec {
             PowertrainSpec::ParallelHev(p) | PowertrainSpec::ParallelPhev(p) => {
                 Some(&p.transmission)
             }
+            PowertrainSpec::Bev(_) => None,
         }
     }
 
@@ -260,6 +268,7 @@ impl PowertrainSpec {
         match self {
             PowertrainSpec::ParallelHev(p) => check_parallel(p, false, f)?,
             PowertrainSpec::ParallelPhev(p) => check_parallel(p, true, f)?,
+            PowertrainSpec::Bev(b) => check_bev(b, &|field, reason| f.bad(field, reason))?,
             _ => {}
         }
         Ok(())

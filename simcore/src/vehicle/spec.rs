@@ -455,9 +455,9 @@ impl VehicleSpec {
                     PowertrainSpec::conventional(b.engine.clone(), b.transmission.clone());
                 std::borrow::Cow::Owned(twin)
             }
-            PowertrainSpec::ParallelHev(_) | PowertrainSpec::ParallelPhev(_) => {
-                std::borrow::Cow::Borrowed(self)
-            }
+            PowertrainSpec::ParallelHev(_)
+            | PowertrainSpec::ParallelPhev(_)
+            | PowertrainSpec::Bev(_) => std::borrow::Cow::Borrowed(self),
         }
     }
 
@@ -497,6 +497,37 @@ impl VehicleSpec {
                 Knob::BatteryPowerKw => &mut p.battery_power_kw,
                 Knob::BatteryMassKg => &mut p.battery_mass_kg,
                 Knob::BatteryCostUsd => &mut p.battery_cost_usd,
+            };
+            *slot = Some(value);
+            return Ok(());
+        }
+        if let PowertrainSpec::Bev(b) = &mut self.powertrain {
+            let slot = match knob {
+                Knob::MotorPowerKw => match &mut b.machine {
+                    Some(m) => {
+                        m.power_kw = value;
+                        return Ok(());
+                    }
+                    None => &mut b.motor_power_kw,
+                },
+                Knob::EnginePowerKw | Knob::EngineMassKg => {
+                    return Err(Error::Spec {
+                        file,
+                        field: knob.name().into(),
+                        reason: "a BEV has no engine".into(),
+                    })
+                }
+                _ if b.battery.is_some() => {
+                    return Err(Error::Spec {
+                        file,
+                        field: knob.name().into(),
+                        reason: "the battery is given in full (`[powertrain.battery]`)".into(),
+                    })
+                }
+                Knob::BatteryEnergyKwh => &mut b.battery_energy_kwh,
+                Knob::BatteryPowerKw => &mut b.battery_power_kw,
+                Knob::BatteryMassKg => &mut b.battery_mass_kg,
+                Knob::BatteryCostUsd => &mut b.battery_cost_usd,
             };
             *slot = Some(value);
             return Ok(());

@@ -443,6 +443,12 @@ impl Battery {
         self.usable_energy_j
     }
 
+    /// Net energy (J) the pack gives from SOC `hi` down to `lo`: `Q · ∫ V_oc(s) ds`, what
+    /// `∫ V_oc I dt` (Eq 13) adds up to over that charge, whatever the current.
+    pub fn energy_between_j(&self, lo: f64, hi: f64) -> f64 {
+        ocv_charge_integral(&self.ocv, lo, hi) * self.capacity_c
+    }
+
     /// Total energy (J): the same integral over SOC 0-1.
     pub fn total_energy_j(&self) -> f64 {
         self.total_energy_j

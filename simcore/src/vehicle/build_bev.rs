@@ -1,0 +1,136 @@
+//! From a BEV file to a runnable vehicle: the machine (Table 68's EM4 at its power, Table 69's
+//! 98 %, continuous torque equal to peak), the BatPaC BEV pack of its range (Tables 20-22,
+//! 32-37), the single reduction (Tables 57-58), and the masses: the glider (Tables 47-54), the
+//! machine (its catalog mass, the report's `0.0639176·P + 46.0497` kg of "Electric Drive System
+//! Weight Determination"), the
+//! pack (the BatPaC look-up) and the reduction. The report's row for the single gear's mass
+//! ("FD-Front Single Gear", Figure 215) is unreadable in its text; the reduction takes the
+//! class's final-drive mass of the automatic transmissions (Table 62).
+
+use super::bev_spec::{bev_machine_context, BevSpec};
+use super::build::{accessories, chassis_and_wheel, glider_kg, gvwr_kg, targets, Levels};
+use super::spec::VehicleSpec;
+use super::{MassBreakdown, Vehicle};
+use crate::catalog::batpac::ClassGroup;
+use crate::catalog::classes::{ClassData, VehicleClass};
+use crate::catalog::electrification::ElectrifiedPowertrain;
+use crate::components::battery::{Battery, BatteryParams, BatteryState};
+use crate::components::electric_machine::ElectricMachine;
+use crate::components::final_drive::FinalDrive;
+use crate::control::driver::Driver;
+use crate::error::{Error, Result};
+use crate::powertrain::bev::{Bev, BevRating};
+use crate::powertrain::{Body, Powertrain};
+use crate::procedures::cold_start::ColdStartRule;
+
+/// Builds a BEV.
+pub(super) fn build_bev(
+    spec: &VehicleSpec,
+    b: &BevSpec,
+    class: Option<&ClassData>,
+) -> Result<Vehicle> {
+    let d = b.defaults();
+    let machine = ElectricMachine::from_params(
+        &b.machine_params(d.motor_power_kw)?,
+        Some(bev_machine_context()),
+    )?;
+    let group = ClassGroup::of_class(class.map_or(VehicleClass::Midsize, |c| c.class));
+    let (battery, battery_energy_kwh, battery_power_kw) = match &b.battery {
+        Some(p) => {
+            let battery = Battery::new(p.clone())?;
+            let (lo, hi) = battery.soc_window();
+            let mid = BatteryState::at_rest(0.5 * (lo + hi));
+            let power = battery.max_discharge_power_w(&mid);
+            let energy = battery.total_energy_j();
+            (battery, energy / 3.6e6, power / 1000.0)
+        }
+        None => {
+            let mut params = BatteryParams::from_catalog(
+                b.pack_design(),
+                group,
+                d.battery_energy_kwh * 3.6e6,
+                d.battery_power_kw * 1000.0,
+            )?;
+            if let Some(kg) = b.battery_mass_kg {
+                params.mass_kg = kg;
+            }
+            if let Some(usd) = b.battery_cost_usd {
+                params.cost_usd = usd;
+            }
+            (
+                Battery::new(params)?,
+                d.battery_energy_kwh,
+                d.battery_power_kw,
+            )
+        }
+    };
+    let ratio = match (b.final_drive, class) {
+        (Some(r), _) => r,
+        (None, Some(c)) => c.final_drive_ratio("single_gear", false)?,
+        (None, None) => 3.5,
+    };
+    let mut reduction = FinalDrive::new(ratio)?;
+    let reduction_kg = match class {
+        Some(c) => c.final_drive_mass_kg(crate::catalog::transmissions::get("6AU")?.mass_key)?,
+        None => 0.0,
+    };
+
+    let levels = Levels::of(spec)?;
+    let glider_kg = glider_kg(spec, class, levels.mass_reduction);
+    let machine_kg = machine.mass_kg;
+    let curb_kg = glider_kg + machine_kg + battery.mass_kg() + reduction_kg;
+    let (chassis, wheel) = chassis_and_wheel(spec, class, &levels, glider_kg, curb_kg)?;
+    reduction.spin_in_road_load = chassis.road_load.is_coastdown();
+    let test_kg = chassis.mass_kg;
+    // The machine must turn the wheels at the class's top speed.
+    let top = machine.max_speed_radps / (ratio / wheel.radius_m);
+    if top.is_nan() || top <= 20.0 {
+        return Err(Error::Spec {
+            file: "vehicle".into(),
+            field: "powertrain.final_drive".into(),
+            reason: format!("a ratio of {ratio} leaves a top speed of {top:.1} m/s"),
+        });
+    }
+    let accessories = accessories(spec, class, Some(ElectrifiedPowertrain::Bev))?;
+    let name = spec.name.clone().unwrap_or_else(|| match class {
+        Some(c) => format!("{}/{}/BEV{}", c.class, c.performance, b.range_mi),
+        None => "vehicle".to_string(),
+    });
+    Ok(Vehicle {
+        name,
+        body: Body {
+            chassis,
+            wheel,
+            accessories,
+        },
+        powertrain: Powertrain::Bev(Box::new(Bev {
+            machine,
+            battery,
+            reduction,
+            rating: BevRating {
+                motor_power_kw: match &b.machine {
+                    Some(m) => m.power_kw,
+                    None => d.motor_power_kw,
+                },
+                battery_energy_kwh,
+                battery_power_kw,
+                range_mi: b.range_mi,
+            },
+            charge_efficiencies: b.charge_efficiencies(),
+        })),
+        driver: Driver::default(),
+        turbo: false,
+        cold_start: ColdStartRule::Table72,
+        co2_per_kg_fuel: 0.0,
+        masses: MassBreakdown {
+            glider_kg,
+            engine_kg: 0.0,
+            transmission_kg: 0.0,
+            final_drive_kg: reduction_kg,
+            curb_kg,
+            test_kg,
+            gvwr_kg: gvwr_kg(curb_kg),
+        },
+        targets: targets(spec, class),
+    })
+}
