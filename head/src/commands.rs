@@ -367,10 +367,71 @@ fn bev_lines(out: &mut String, obj: &mut Value, veh: &Vehicle, step: f64) -> Res
     Ok(())
 }
 
+/// `cafesim size` of a BEV.
+fn size_bev_text(spec: &VehicleSpec, base: &Path, json_out: bool) -> Result<String> {
+    let r = sizing::bev::size_bev(spec, base)?;
+    if json_out {
+        return Ok(format!("{}\n", serde_json::to_string_pretty(&r)?));
+    }
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "machine             {:.1} kW (US06 at the wheels {:.1} kW over 0.9; acceleration targets {:.1} kW)",
+        r.motor_power_kw, r.us06_power_kw, r.acceleration_power_kw
+    );
+    let _ = writeln!(
+        out,
+        "battery             {:.2} kWh, {:.1} kW, {:.1} kg, ${:.0} (range on {:.1} Wh/mi adjusted, combined)",
+        r.battery_energy_kwh, r.battery_power_kw, r.battery_mass_kg, r.battery_cost_usd, r.adjusted_wh_per_mi
+    );
+    let _ = writeln!(
+        out,
+        "curb / test / GVWR  {:.0} / {:.0} / {:.0} kg",
+        r.curb_mass_kg, r.test_mass_kg, r.gvwr_kg
+    );
+    let _ = writeln!(
+        out,
+        "0-60 mph            {:.2} s (target {:.1})",
+        r.zero_to_sixty_s, r.targets.zero_to_sixty_s
+    );
+    let _ = writeln!(
+        out,
+        "50-80 mph           {:.2} s (target {:.1})",
+        r.fifty_to_eighty_s, r.targets.fifty_to_eighty_s
+    );
+    let _ = writeln!(
+        out,
+        "6 % grade           {:.1} mph (target {:.0})",
+        r.grade_speed_mph,
+        simcore::units::mps_to_mph(r.targets.grade_speed_mps)
+    );
+    let _ = writeln!(out, "top speed           {:.1} mph", r.top_speed_mph);
+    let _ = writeln!(out, "binding constraint  {:?}", r.binding);
+    let _ = writeln!(out, "passes:");
+    for (i, p) in r.passes.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "  {:>2}: machine {:>6.1} kW  battery {:>6.2} kWh {:>6.1} kW  test mass {:>5.0} kg",
+            i + 1,
+            p.motor_power_kw,
+            p.battery_energy_kwh,
+            p.battery_power_kw,
+            p.test_mass_kg
+        );
+    }
+    Ok(out)
+}
+
 /// `cafesim size`: returns the text to print.
 pub fn size(path: &Path, json_out: bool) -> Result<String> {
     let spec = VehicleSpec::from_path(path)?;
     let base = path.parent().unwrap_or_else(|| Path::new("."));
+    if matches!(
+        spec.powertrain,
+        simcore::vehicle::spec::PowertrainSpec::Bev(_)
+    ) {
+        return size_bev_text(&spec, base, json_out);
+    }
     let (r, electric) = match spec.parallel() {
         Some(_) => {
             let (r, e) = sizing::parallel::size_parallel(&spec, base)?;

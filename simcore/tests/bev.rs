@@ -134,3 +134,55 @@ fn bad_bev_files_are_refused_naming_the_field() {
         .to_string();
     assert!(e.contains("powertrain.range_mi"), "{e}");
 }
+
+#[test]
+fn a_sized_bev300_drives_its_design_range_on_the_adjusted_consumption() {
+    let text = "class = \"midsize\"\nperformance = \"base\"\n[powertrain]\nkind = \"bev\"\nrange_mi = 300\n";
+    let spec = VehicleSpec::from_toml_str("bev300.toml", text).unwrap();
+    let r = simcore::sizing::bev::size_bev(&spec, &examples()).unwrap();
+    // The binding acceleration target is met within the search's resolution.
+    assert!(
+        r.zero_to_sixty_s <= r.targets.zero_to_sixty_s + 1e-9,
+        "{r:?}"
+    );
+    assert!(
+        r.fifty_to_eighty_s <= r.targets.fifty_to_eighty_s + 1e-9,
+        "{r:?}"
+    );
+    // The sized vehicle: its J1634 combined range, adjusted by the 0.7 the pack was sized with,
+    // is the 300 mi design (the test's usable energy is the window's; its consumption the mean
+    // of four UDDS and two HWFET runs down the whole charge, the sizing's one run of each from
+    // full: within 2 %).
+    let mut sized = spec.clone();
+    use simcore::record::Knob;
+    sized
+        .set_knob(Knob::MotorPowerKw, r.motor_power_kw)
+        .unwrap();
+    sized
+        .set_knob(Knob::BatteryEnergyKwh, r.battery_energy_kwh)
+        .unwrap();
+    sized
+        .set_knob(Knob::BatteryPowerKw, r.battery_power_kw)
+        .unwrap();
+    let v = build(&sized, &examples()).unwrap();
+    assert!((v.masses.test_kg / r.test_mass_kg - 1.0).abs() < 1e-12);
+    let t = run_bev_test(&v, 0.1).unwrap();
+    let adjusted_range_mi = 0.7 * t.range_m.2 / 1609.344;
+    assert!(
+        (adjusted_range_mi / 300.0 - 1.0).abs() < 0.02,
+        "{adjusted_range_mi} mi adjusted, {r:?}"
+    );
+    // The pack is inside the BatPaC grid of Table 34 (30-120 kWh, 20-400 kW), its mass the
+    // look-up's, and the machine's mass the report's regression on its power.
+    assert!((30.0..=120.0).contains(&r.battery_energy_kwh), "{r:?}");
+    let Powertrain::Bev(b) = &v.powertrain else {
+        panic!("a BEV")
+    };
+    assert!((b.battery.mass_kg() - r.battery_mass_kg).abs() < 1e-9);
+    let machine_kg = 0.0639176 * r.motor_power_kw + 46.0497;
+    assert!(
+        (b.machine.mass_kg - machine_kg).abs() < 1e-6,
+        "{} kg",
+        b.machine.mass_kg
+    );
+}

@@ -100,8 +100,9 @@ fn every_class_performance_and_transmission_family_sizes_to_table_73() {
                 // Missed only because no engine meets it: the largest one's time is beyond the
                 // target too (checked on its own below).
                 Constraint::Traction => traction_explains(&key, &r),
-                // A parallel hybrid's floor; the conventional references sized here have none.
-                Constraint::EngineShare => false,
+                // A parallel hybrid's floor and a BEV's US06 power; the conventional references
+                // sized here have neither.
+                Constraint::EngineShare | Constraint::Us06 => false,
             };
         if !ok {
             failures.push(format!(

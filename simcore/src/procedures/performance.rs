@@ -131,6 +131,22 @@ pub fn acceleration_time(veh: &Vehicle, v0: f64, v1: f64, ivm: bool) -> Result<f
 
 /// Largest full-load wheel force (N) at speed `v` over all gears (or CVT ratios), with losses.
 pub fn max_wheel_force(veh: &Vehicle, v: f64) -> f64 {
+    if let crate::powertrain::Powertrain::Bev(b) = &veh.powertrain {
+        // The machine's peak torque at its speed, within the pack's rated power, through the
+        // reduction and its loss.
+        let r = veh.body.wheel.radius_m;
+        let k = b.reduction.ratio;
+        let w = k * v / r;
+        if w > b.machine.max_speed_radps {
+            return 0.0;
+        }
+        let p_batt = b.rating.battery_power_kw * 1000.0 - veh.body.accessories.power_w;
+        let t_max = b.machine.peak_motor_torque_nm(w);
+        let t =
+            crate::powertrain::electric_drive::power_limited_torque(&b.machine, w, t_max, p_batt);
+        let t = t.max(0.0);
+        return ((t - b.reduction.loss_torque(w, t)) * k / r).max(0.0);
+    }
     let Some(c) = veh.powertrain.driveline() else {
         return 0.0;
     };

@@ -43,6 +43,7 @@ use crate::procedures::performance::{
 use crate::units::mps_to_mph;
 use crate::vehicle::{build, Targets, Vehicle, VehicleSpec};
 
+pub mod bev;
 pub mod parallel;
 
 /// Iteration limit (the report: sizing converges in 5 to 10 iterations).
@@ -78,6 +79,8 @@ pub enum Constraint {
     /// needs: the machine would meet the specifications with a smaller one
     /// ([`parallel::size_parallel`]).
     EngineShare,
+    /// A BEV's machine at the power the US06 asks at the wheels ([`bev::size_bev`]).
+    Us06,
 }
 
 impl Constraint {
@@ -90,6 +93,7 @@ impl Constraint {
             Self::TopSpeed => "top_speed",
             Self::Traction => "traction",
             Self::EngineShare => "engine_share",
+            Self::Us06 => "us06",
         }
     }
 }

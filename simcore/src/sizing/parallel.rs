@@ -234,7 +234,7 @@ fn round_kw(p_w: f64) -> f64 {
 
 /// The largest wheel power (W) of `sign` (1 traction, −1 braking) the cycle's trace asks of the
 /// vehicle on the level, `±(m_eq·a + F_road(v))·v` at each step's mean speed and acceleration.
-fn peak_wheel_power_w(veh: &Vehicle, cycle: BuiltinCycle, sign: f64) -> Result<f64> {
+pub(super) fn peak_wheel_power_w(veh: &Vehicle, cycle: BuiltinCycle, sign: f64) -> Result<f64> {
     let c = cycle.sampled(0.1)?;
     let ch = &veh.body.chassis;
     let w = &veh.body.wheel;
@@ -254,15 +254,18 @@ fn peak_wheel_power_w(veh: &Vehicle, cycle: BuiltinCycle, sign: f64) -> Result<f
 
 /// The machine's electrical power (W) at mechanical power `p_w`: at the speed of its base, where
 /// its peak power starts.
-fn machine_electrical_w(veh: &Vehicle, p_w: f64) -> f64 {
+pub(super) fn machine_electrical_w(veh: &Vehicle, p_w: f64) -> f64 {
     match &veh.powertrain {
-        Powertrain::Parallel(p) => {
-            let m = &p.machine;
-            let w = m.base_speed_radps;
-            m.electrical_power_w(w, (p_w / w).min(m.peak_torque_nm * p_w / m.peak_power_w))
-        }
+        Powertrain::Parallel(p) => at_base(&p.machine, p_w),
+        Powertrain::Bev(b) => at_base(&b.machine, p_w),
         _ => p_w,
     }
+}
+
+/// A machine's electrical power (W) at mechanical power `p_w` at its base speed.
+fn at_base(m: &crate::components::electric_machine::ElectricMachine, p_w: f64) -> f64 {
+    let w = m.base_speed_radps;
+    m.electrical_power_w(w, (p_w / w).min(m.peak_torque_nm * p_w / m.peak_power_w))
 }
 
 /// The adjusted combined electricity (Wh/mi) of a plug-in driving the UDDS and the HWFET from a
