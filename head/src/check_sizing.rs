@@ -11,16 +11,70 @@ use serde_json::json;
 use simcore::sizing::{self, SizingResult};
 use simcore::vehicle::VehicleSpec;
 
+/// What the check reports of a sized reference: the engine's sizing, or a BEV's.
+struct Sized {
+    engine_power_kw: Option<f64>,
+    motor_power_kw: Option<f64>,
+    binding: sizing::Constraint,
+    zero_to_thirty_s: f64,
+    zero_to_sixty_s: f64,
+    fifty_to_eighty_s: f64,
+    grade_speed_mph: f64,
+    top_speed_mph: f64,
+    targets: simcore::vehicle::Targets,
+    iterations: usize,
+}
+
+impl Sized {
+    fn of_engine(s: SizingResult) -> Self {
+        Self {
+            engine_power_kw: Some(s.engine_power_kw),
+            motor_power_kw: None,
+            binding: s.binding,
+            zero_to_thirty_s: s.zero_to_thirty_s,
+            zero_to_sixty_s: s.zero_to_sixty_s,
+            fifty_to_eighty_s: s.fifty_to_eighty_s,
+            grade_speed_mph: s.grade_speed_mph,
+            top_speed_mph: s.top_speed_mph,
+            targets: s.targets,
+            iterations: s.iterations.len(),
+        }
+    }
+
+    fn of_bev(s: sizing::bev::BevSizing) -> Self {
+        Self {
+            engine_power_kw: None,
+            motor_power_kw: Some(s.motor_power_kw),
+            binding: s.binding,
+            zero_to_thirty_s: s.zero_to_thirty_s,
+            zero_to_sixty_s: s.zero_to_sixty_s,
+            fifty_to_eighty_s: s.fifty_to_eighty_s,
+            grade_speed_mph: s.grade_speed_mph,
+            top_speed_mph: s.top_speed_mph,
+            targets: s.targets,
+            iterations: s.passes.len(),
+        }
+    }
+}
+
 /// The outcome of sizing one reference.
 struct Checked {
     key: String,
-    outcome: std::result::Result<SizingResult, String>,
+    outcome: std::result::Result<Sized, String>,
 }
 
-fn size_key(key: &str) -> std::result::Result<SizingResult, String> {
+fn size_key(key: &str) -> std::result::Result<Sized, String> {
     let spec = VehicleSpec::from_catalog_key(key).map_err(|e| e.to_string())?;
+    if matches!(
+        spec.powertrain,
+        simcore::vehicle::spec::PowertrainSpec::Bev(_)
+    ) {
+        return sizing::bev::size_bev(&spec, Path::new("."))
+            .map(Sized::of_bev)
+            .map_err(|e| e.to_string());
+    }
     sizing::size_vehicle(&spec, Path::new("."))
-        .map(|(r, _)| r)
+        .map(|(r, _)| Sized::of_engine(r))
         .map_err(|e| e.to_string())
 }
 
@@ -57,7 +111,7 @@ pub fn check_sizing(path: &Path, json_out: bool, threads: Option<usize>) -> Resu
                 .map(|e| (c.key.as_str(), e.as_str()))
         })
         .collect();
-    let sized: Vec<(&str, &SizingResult)> = checked
+    let sized: Vec<(&str, &Sized)> = checked
         .iter()
         .filter_map(|c| c.outcome.as_ref().ok().map(|s| (c.key.as_str(), s)))
         .collect();
@@ -67,7 +121,7 @@ pub fn check_sizing(path: &Path, json_out: bool, threads: Option<usize>) -> Resu
     }
     // How far the binding acceleration ended from its target (s): within ±0.1 s by construction
     // unless the grade or the top speed set the size.
-    let miss = |s: &SizingResult| {
+    let miss = |s: &Sized| {
         (s.zero_to_sixty_s - s.targets.zero_to_sixty_s)
             .max(s.fifty_to_eighty_s - s.targets.fifty_to_eighty_s)
     };
@@ -85,13 +139,14 @@ pub fn check_sizing(path: &Path, json_out: bool, threads: Option<usize>) -> Resu
                 "references_sized": sized.iter().map(|(k, s)| json!({
                     "key": k,
                     "engine_power_kw": s.engine_power_kw,
+                    "motor_power_kw": s.motor_power_kw,
                     "binding": s.binding.as_str(),
                     "zero_to_thirty_s": s.zero_to_thirty_s,
                     "zero_to_sixty_s": s.zero_to_sixty_s,
                     "fifty_to_eighty_s": s.fifty_to_eighty_s,
                     "grade_speed_mph": s.grade_speed_mph,
                     "top_speed_mph": s.top_speed_mph,
-                    "iterations": s.iterations.len(),
+                    "iterations": s.iterations,
                 })).collect::<Vec<_>>(),
             }))?
         )
@@ -120,7 +175,7 @@ pub fn check_sizing(path: &Path, json_out: bool, threads: Option<usize>) -> Resu
                 "achieved     binding time minus target from {lo:+.3} to {hi:+.3} s"
             );
         }
-        if let Some(n) = sized.iter().map(|(_, s)| s.iterations.len()).max() {
+        if let Some(n) = sized.iter().map(|(_, s)| s.iterations).max() {
             let _ = writeln!(out, "iterations   at most {n}");
         }
         out

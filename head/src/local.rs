@@ -185,6 +185,13 @@ pub fn write_csv(study: &Study, store: Store, path: &Path) -> Result<usize> {
             "uf_combined_wall_wh_per_mi",
             "aer_mi",
             "utility_factor",
+            "bev_range_mi",
+            "bev_udds_battery_wh_per_mi",
+            "bev_hwfet_battery_wh_per_mi",
+            "bev_combined_battery_wh_per_mi",
+            "bev_udds_wall_wh_per_mi",
+            "bev_hwfet_wall_wh_per_mi",
+            "bev_combined_wall_wh_per_mi",
             "trace_miss_s",
             "study_hash",
             "simulator",
@@ -235,8 +242,10 @@ pub fn write_csv(study: &Study, store: Store, path: &Path) -> Result<usize> {
         ] {
             row.push(opt(x));
         }
-        // The label figures: the two-cycle record, or a hybrid's charge-sustaining one.
-        let label = r.two_cycle();
+        // The label figures: the two-cycle record, a hybrid's charge-sustaining one, or a BEV's
+        // multi-cycle test.
+        let mct = r.record(RecordKind::MultiCycle);
+        let label = r.two_cycle().or(mct);
         row.push(label.map_or(String::new(), |l| l.procedure.to_string()));
         let fuel = label.map(|l| l.fuel_gal_per_100mi).unwrap_or_default();
         let mpg = label.map(|l| l.mpg).unwrap_or_default();
@@ -270,6 +279,16 @@ pub fn write_csv(study: &Study, store: Store, path: &Path) -> Result<usize> {
         }
         row.push(opt(cd.and_then(|c| c.aer_mi)));
         row.push(opt(cd.and_then(|c| c.utility_factor)));
+        // A BEV's J1634 range and consumption (Eq 19).
+        row.push(opt(mct.and_then(|m| m.aer_mi)));
+        for split in [
+            mct.map(|m| m.battery_wh_per_mi),
+            mct.map(|m| m.wall_wh_per_mi),
+        ] {
+            for (_, x) in split.unwrap_or_default().parts() {
+                row.push(opt(x));
+            }
+        }
         row.push(format!("{}", r.trace_miss_s));
         row.push(format!("{:016x}", study.hash));
         row.push(r.simulator.clone());

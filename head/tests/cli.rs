@@ -689,3 +689,77 @@ fn a_hybrids_study_sizes_parallel_references_and_dependents_inherit_every_knob()
     }
     assert_eq!(dependents, 48 - 16);
 }
+
+/// BEVs end to end in process: each range's reference is sized on its own (machine for the
+/// acceleration targets or the US06, pack for the range on adjusted energy), the MR2 dependent
+/// carries every sized value of its reference to the bit, and each row's J1634 combined range
+/// over EPA's 0.7 is its design range (the pack was sized for it), with no fuel.
+#[test]
+fn a_bev_study_sizes_each_range_and_its_test_range_is_the_design_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("bev.toml");
+    std::fs::write(
+        &study,
+        "name = \"bev-e2e\"\nclasses = [\"midsize\", \"pickup\"]\nperformance = [\"base\"]\n\
+         powertrains = [\"bev150\", \"bev300\"]\nmass_reduction = [\"MR0\", \"MR2\"]\n\
+         aero = [\"AERO0\"]\nrolling = [\"ROLL0\"]\nprocedures = [\"epa2cycle\"]\n",
+    )
+    .unwrap();
+    let data = dir.path().join("data");
+    let o = cafesim(&[
+        "run",
+        study.to_str().unwrap(),
+        "--in-process",
+        "--data",
+        data.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut r = csv::Reader::from_path(data.join("results.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|x| x == n).unwrap();
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(rows.len(), 8);
+    let by_key: std::collections::HashMap<&str, &csv::StringRecord> =
+        rows.iter().map(|r| (&r[0], r)).collect();
+    let num = |r: &csv::StringRecord, c: &str| -> f64 { r[col(c)].parse().unwrap() };
+    for row in &rows {
+        let key = &row[0];
+        assert!(key.contains("/none/none/"), "{key}");
+        assert_eq!(&row[col("label_procedure")], "multi_cycle", "{key}");
+        assert_eq!(num(row, "combined_gal_per_100mi"), 0.0, "{key}");
+        assert!(row[col("engine_power_kw")].is_empty(), "{key}: no engine");
+        if !row[col("reference")].is_empty() {
+            let reference = by_key[&row[col("reference")]];
+            assert_eq!(
+                &row[col("reference")],
+                key.replace("/MR2/", "/MR0/").as_str()
+            );
+            for c in [
+                "motor_power_kw",
+                "battery_energy_kwh",
+                "battery_power_kw",
+                "battery_mass_kg",
+                "battery_cost_usd",
+            ] {
+                assert_eq!(&row[col(c)], &reference[col(c)], "{key} {c}");
+            }
+            continue;
+        }
+        let design: f64 = row[col("powertrains")]
+            .strip_prefix("bev")
+            .unwrap()
+            .parse()
+            .unwrap();
+        let range = num(row, "bev_range_mi");
+        assert!(
+            (0.7 * range / design - 1.0).abs() < 0.02,
+            "{key}: {range} mi for a {design} mi design"
+        );
+        // The wall takes the battery's and the charger's efficiencies (Eq 19).
+        let (dc, ac) = (
+            num(row, "bev_combined_battery_wh_per_mi"),
+            num(row, "bev_combined_wall_wh_per_mi"),
+        );
+        assert!((ac * 0.99 * 0.88 / dc - 1.0).abs() < 1e-9, "{key}");
+    }
+}

@@ -118,10 +118,14 @@ fn the_full_light_duty_tree() {
 #[test]
 fn the_full_light_duty_tree_with_every_powertrain_modelled() {
     let s = expand("ldv-full.toml", include_str!("../../studies/ldv-full.toml")).unwrap();
-    // The conventional tree six times over (conv, micro, bisg, par_hev, par_phev20, par_phev50);
-    // references for the conventional and the three parallel powertrains.
-    assert_eq!(s.variants.len(), 6 * 5 * 2 * 31 * 14 * 6 * 5 * 4);
-    assert_eq!(s.references(), 4 * 5 * 2 * 31 * 4);
+    // The conventional tree six times over (conv, micro, bisg, par_hev, par_phev20, par_phev50)
+    // and five BEV ranges without engine or transmission; references for the conventional and
+    // the three parallel powertrains, and for each BEV range.
+    assert_eq!(
+        s.variants.len(),
+        6 * 5 * 2 * 31 * 14 * 6 * 5 * 4 + 5 * 5 * 2 * 6 * 5 * 4
+    );
+    assert_eq!(s.references(), 4 * 5 * 2 * 31 * 4 + 5 * 5 * 2 * 4);
 }
 
 /// Micro and mild (BISG) hybrids inherit from the conventional reference of their class, engine and mass level
@@ -215,4 +219,54 @@ fn the_demo_adds_six_electrified_variants_to_the_conventional_dimensions() {
             "{k}"
         );
     }
+}
+
+/// BEVs have no engine or transmission: their keys name `none` for both, a study crosses them
+/// with neither its engines nor its transmissions, and their references are their own at MR0
+/// (MR1 and MR2 inherit, report "Lightweighting").
+#[test]
+fn bevs_take_no_engine_or_transmission_and_size_their_own_references() {
+    let s = expand("bev.toml", include_str!("../../studies/bev.toml")).unwrap();
+    // 5 classes x 2 performance categories x 5 ranges x 3 MR levels.
+    assert_eq!(s.variants.len(), 5 * 2 * 5 * 3);
+    assert_eq!(s.references(), 5 * 2 * 5);
+    for v in &s.variants {
+        let key = s.key(v).to_string();
+        assert!(key.contains("/none/none/"), "{key}");
+        match v.reference {
+            Some(r) => {
+                let rk = s.key(&s.variants[r as usize]).to_string();
+                let expected = key.replace("/MR1/", "/MR0/").replace("/MR2/", "/MR0/");
+                assert_eq!(rk, expected, "{key}");
+            }
+            None => assert!(key.contains("/MR0/"), "{key}"),
+        }
+    }
+    // Beside conventional vehicles: the BEV is not crossed with the engines and transmissions,
+    // nor the conventional vehicle with `none`.
+    let mixed = "name = \"m\"\nclasses = [\"midsize\"]\nperformance = [\"base\"]\n\
+                 powertrains = [\"conv\", \"bev300\"]\nengines = [\"eng01\", \"eng12\"]\n\
+                 transmissions = [\"6AU\", \"8AU\"]\nmass_reduction = [\"MR0\"]\n\
+                 aero = [\"AERO0\", \"AERO1\"]\nrolling = [\"ROLL0\"]\nprocedures = [\"epa2cycle\"]\n";
+    let s = expand("m.toml", mixed).unwrap();
+    // Conventional: 2 engines x 2 transmissions x 2 AERO; BEV: 2 AERO.
+    assert_eq!(s.variants.len(), 2 * 2 * 2 + 2);
+    let keys: Vec<String> = s.variants.iter().map(|v| s.key(v).to_string()).collect();
+    assert!(keys.contains(&"midsize/base/bev300/none/none/MR0/AERO1/ROLL0".to_string()));
+    assert!(
+        keys.iter()
+            .all(|k| k.contains("/bev300/none/none/")
+                || (k.contains("/conv/") && !k.contains("none")))
+    );
+    // The BEV at AERO1 inherits from the BEV at AERO0.
+    let aero1 = s
+        .variants
+        .iter()
+        .find(|v| s.key(v).as_str() == "midsize/base/bev300/none/none/MR0/AERO1/ROLL0")
+        .unwrap();
+    let r = aero1.reference.expect("a dependent");
+    assert_eq!(
+        s.key(&s.variants[r as usize]).as_str(),
+        "midsize/base/bev300/none/none/MR0/AERO0/ROLL0"
+    );
 }

@@ -10,6 +10,7 @@ use crate::procedures::{run_builtin_cycle_with, run_two_cycle_with, Procedure};
 use crate::record::{Knob, ProcedureRecord, RecordKind, SizedValues, Split};
 use crate::sim::SimOptions;
 use crate::sizing::{size_vehicle, Constraint};
+use crate::vehicle::spec::PowertrainSpec;
 use crate::vehicle::{build, VehicleSpec};
 
 /// What a reference's sizing achieved (report "Vehicle Technical Specifications": the figures the
@@ -286,6 +287,21 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
     let mut spec = VehicleSpec::from_catalog_key(&job.key)?;
     let dir = std::path::Path::new(".");
     let (inherited_from, digest, binding, figures) = match &job.kind {
+        JobKind::SizeReference if matches!(spec.powertrain, PowertrainSpec::Bev(_)) => {
+            let s = crate::sizing::bev::size_bev(&spec, dir)?;
+            spec.set_knob(Knob::MotorPowerKw, s.motor_power_kw)?;
+            spec.set_knob(Knob::BatteryPowerKw, s.battery_power_kw)?;
+            spec.set_knob(Knob::BatteryEnergyKwh, s.battery_energy_kwh)?;
+            let figures = SizedFigures {
+                zero_to_thirty_s: s.zero_to_thirty_s,
+                zero_to_sixty_s: s.zero_to_sixty_s,
+                fifty_to_eighty_s: s.fifty_to_eighty_s,
+                grade_speed_mph: s.grade_speed_mph,
+                top_speed_mph: s.top_speed_mph,
+                binding: s.binding,
+            };
+            (None, 0, Some(s.binding), Some(figures))
+        }
         JobKind::SizeReference => {
             let (s, electric) = size_vehicle(&spec, dir)?;
             if let Some(e) = electric {
@@ -375,6 +391,20 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
     };
     for p in &job.procedures {
         match p {
+            Procedure::Epa2Cycle
+                if matches!(veh.powertrain, crate::powertrain::Powertrain::Bev(_)) =>
+            {
+                r.procedures.push(multi_cycle_record(&veh, job.step_s)?);
+                for c in [
+                    crate::cycle::BuiltinCycle::Udds,
+                    crate::cycle::BuiltinCycle::Hwfet,
+                ] {
+                    let (c_r, _) =
+                        run_builtin_cycle_with(&veh, c, job.step_s, &SimOptions::default())?;
+                    r.trace_miss_s += c_r.trace_miss_s;
+                    r.cycles.push(CycleStats::of(&c_r));
+                }
+            }
             Procedure::Epa2Cycle => {
                 let phev = if veh.powertrain.is_plug_in() {
                     Some(crate::procedures::phev_test::run_phev_test(
@@ -448,6 +478,23 @@ pub fn run_job(job: &JobSpec) -> Result<JobResult> {
         }
     }
     Ok(r)
+}
+
+/// The multi-cycle record of a BEV (SAE J1634 from a full charge): battery and wall consumption
+/// of the UDDS, the HWFET and combined 55/45, the combined range as `aer_mi`, the SOC over the
+/// test; no fuel.
+fn multi_cycle_record(veh: &crate::vehicle::Vehicle, step_s: f64) -> Result<ProcedureRecord> {
+    let t = crate::procedures::bev_test::run_bev_test(veh, step_s)?;
+    let wh = crate::procedures::phev::j_per_m_to_wh_per_mi;
+    // No fuel: zero gallons and grams, no mpg.
+    let zero = Split::of(0.0, 0.0, 0.0);
+    let mut rec = ProcedureRecord::fuel_only(RecordKind::MultiCycle, zero, Split::default(), zero);
+    rec.battery_wh_per_mi = Split::of(wh(t.dc_j_per_m.0), wh(t.dc_j_per_m.1), wh(t.dc_j_per_m.2));
+    rec.wall_wh_per_mi = Split::of(wh(t.ac_j_per_m.0), wh(t.ac_j_per_m.1), wh(t.ac_j_per_m.2));
+    rec.soc_start = Some(t.soc.0);
+    rec.soc_end = Some(t.soc.1);
+    rec.aer_mi = Some(t.range_m.2 / crate::units::M_PER_MILE);
+    Ok(rec)
 }
 
 /// The charge-depleting record of a PHEV test: utility-factor weighted fuel and electricity (Eq

@@ -141,6 +141,9 @@ pub enum RecordKind {
     ChargeSustaining,
     /// Charge-depleting cycles of a PHEV, utility-factor weighted with its CS figures.
     ChargeDepleting,
+    /// A BEV's SAE J1634 multi-cycle test from a full charge: consumption per cycle and combined,
+    /// the combined range as `aer_mi`.
+    MultiCycle,
     /// One hot UDDS.
     Udds,
     /// One hot HWFET.
@@ -151,10 +154,11 @@ pub enum RecordKind {
 
 impl RecordKind {
     /// Every kind, in export order.
-    pub const ALL: [RecordKind; 6] = [
+    pub const ALL: [RecordKind; 7] = [
         RecordKind::TwoCycle,
         RecordKind::ChargeSustaining,
         RecordKind::ChargeDepleting,
+        RecordKind::MultiCycle,
         RecordKind::Udds,
         RecordKind::Hwfet,
         RecordKind::Us06,
@@ -166,6 +170,7 @@ impl RecordKind {
             RecordKind::TwoCycle => "two_cycle",
             RecordKind::ChargeSustaining => "charge_sustaining",
             RecordKind::ChargeDepleting => "charge_depleting",
+            RecordKind::MultiCycle => "multi_cycle",
             RecordKind::Udds => "udds",
             RecordKind::Hwfet => "hwfet",
             RecordKind::Us06 => "us06",

@@ -21,14 +21,34 @@ use crate::error::{Error, Result};
 pub const DIMS: usize = 8;
 
 /// The powertrains a variant may name (the `powertrain` segment).
-pub const POWERTRAINS: [&str; 6] = [
+pub const POWERTRAINS: [&str; 11] = [
     "conv",
     "micro",
     "bisg",
     "par_hev",
     "par_phev20",
     "par_phev50",
+    "bev150",
+    "bev200",
+    "bev250",
+    "bev300",
+    "bev400",
 ];
+
+/// The engine and transmission segments of a powertrain without either (a BEV).
+pub const NONE: &str = "none";
+
+/// Whether a powertrain has an engine and a transmission (every one but the BEVs). A variant of a
+/// powertrain without them names [`NONE`] for both segments, one with them a catalog engine and
+/// transmission.
+pub fn has_engine(powertrain: &str) -> bool {
+    bev_range_mi(powertrain).is_none()
+}
+
+/// A BEV powertrain's range design (mi): `bev300` → 300.
+pub fn bev_range_mi(powertrain: &str) -> Option<u32> {
+    powertrain.strip_prefix("bev").and_then(|r| r.parse().ok())
+}
 
 /// The powertrain whose sized reference a powertrain's variants inherit from, when it is not
 /// their own (report "Inheritance", Conventional Powertrain: "the micro-hybrid and mild hybrid
@@ -135,6 +155,9 @@ impl Dim {
                         POWERTRAINS.join(", ")
                     ))
                 }),
+            Dim::Engine | Dim::Transmission if name.trim().eq_ignore_ascii_case(NONE) => {
+                Ok(NONE.to_string())
+            }
             Dim::Engine => {
                 let e = engines::get(name).map_err(looked_up)?;
                 if e.fleet != Fleet::LightDuty {
@@ -201,6 +224,20 @@ impl VariantKey {
         let mut names: [String; DIMS] = Default::default();
         for (d, part) in Dim::ALL.iter().zip(&parts) {
             names[*d as usize] = d.canonical(part).map_err(|e| bad(segment(*d), e.reason))?;
+        }
+        let p = &names[Dim::Powertrain as usize];
+        for d in [Dim::Engine, Dim::Transmission] {
+            let none = names[d as usize] == NONE;
+            if none == has_engine(p) {
+                return Err(bad(
+                    segment(d),
+                    if none {
+                        format!("`{p}` has an engine and a transmission: name them")
+                    } else {
+                        format!("`{p}` has no engine or transmission: `{NONE}`")
+                    },
+                ));
+            }
         }
         Ok(Self::from_canonical(std::array::from_fn(|d| {
             names[d].as_str()
@@ -270,9 +307,19 @@ mod tests {
     fn a_bad_segment_is_named() {
         for (key, field, says) in [
             (
-                "midsize/base/bev/eng01/6AU/MR0/AERO0/ROLL0",
+                "midsize/base/fcev/eng01/6AU/MR0/AERO0/ROLL0",
                 "powertrain",
                 "not modelled yet",
+            ),
+            (
+                "midsize/base/bev300/eng01/none/MR0/AERO0/ROLL0",
+                "engine",
+                "no engine",
+            ),
+            (
+                "midsize/base/conv/none/6AU/MR0/AERO0/ROLL0",
+                "engine",
+                "name them",
             ),
             (
                 "midsize/base/conv/eng99/6AU/MR0/AERO0/ROLL0",
@@ -292,6 +339,14 @@ mod tests {
                 "{key}: {e}"
             );
         }
+    }
+
+    #[test]
+    fn a_bev_key_names_no_engine_or_transmission() {
+        let k = VariantKey::parse("Midsize/base/BEV300/NONE/none/MR0/AERO0/ROLL0").unwrap();
+        assert_eq!(k.as_str(), "midsize/base/bev300/none/none/MR0/AERO0/ROLL0");
+        assert_eq!(super::bev_range_mi(k.part(Dim::Powertrain)), Some(300));
+        assert!(!super::has_engine("bev150") && super::has_engine("par_phev50"));
     }
 
     #[test]

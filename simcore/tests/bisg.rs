@@ -224,17 +224,23 @@ fn a_vehicle_file_gives_the_machine_and_the_battery_or_is_refused_by_field() {
 }
 
 /// The grammar's charge-sustaining powertrains are those whose vehicles have a traction battery
-/// the two-cycle procedure balances.
+/// and an engine to balance it with (a BEV's battery is spent by its test, not balanced).
 #[test]
 fn the_charge_sustaining_powertrains_of_the_grammar_are_those_with_a_traction_battery() {
     for p in simcore::variant::POWERTRAINS {
-        let key = format!("midsize/base/{p}/eng01/6AU/MR0/AERO0/ROLL0");
+        let engine = simcore::variant::has_engine(p);
+        let key = if engine {
+            format!("midsize/base/{p}/eng01/6AU/MR0/AERO0/ROLL0")
+        } else {
+            format!("midsize/base/{p}/none/none/MR0/AERO0/ROLL0")
+        };
         let v = build(&VehicleSpec::from_catalog_key(&key).unwrap(), &examples()).unwrap();
         assert_eq!(
-            v.powertrain.soc_window_and_target().is_some(),
+            v.powertrain.soc_window_and_target().is_some() && engine,
             simcore::variant::is_charge_sustaining(p),
             "{p}"
         );
+        assert_eq!(v.powertrain.driveline().is_some(), engine, "{p}");
     }
 }
 

@@ -174,6 +174,38 @@ fn rule_mask(
     Ok(mask)
 }
 
+/// The combinations no powertrain has, as exclusion boxes: a powertrain without an engine
+/// (a BEV) with an engine or a transmission other than `none`, and one with them with `none`.
+fn drivetrain_masks(names: &[Vec<String>; DIMS]) -> Vec<Mask> {
+    let pts = &names[Dim::Powertrain as usize];
+    let engineless: Vec<bool> = pts
+        .iter()
+        .map(|p| !simcore::variant::has_engine(p))
+        .collect();
+    let mut masks = Vec::new();
+    for d in [Dim::Engine, Dim::Transmission] {
+        let none: Vec<bool> = names[d as usize]
+            .iter()
+            .map(|n| n == simcore::variant::NONE)
+            .collect();
+        for (pt_mask, value_mask) in [
+            (
+                engineless.clone(),
+                none.iter().map(|x| !x).collect::<Vec<_>>(),
+            ),
+            (engineless.iter().map(|x| !x).collect(), none.clone()),
+        ] {
+            if pt_mask.iter().any(|x| *x) && value_mask.iter().any(|x| *x) {
+                let mut m: Mask = Default::default();
+                m[Dim::Powertrain as usize] = Some(pt_mask);
+                m[d as usize] = Some(value_mask);
+                masks.push(m);
+            }
+        }
+    }
+    masks
+}
+
 fn excluded(masks: &[Mask], dims: &[u16; DIMS]) -> Option<usize> {
     masks.iter().position(|m| {
         m.iter()
@@ -329,15 +361,36 @@ pub fn expand(file: &str, text: &str) -> Result<Study, StudyError> {
         &spec.rolling,
     ];
     let mut names: [Vec<String>; DIMS] = Default::default();
+    names[Dim::Powertrain as usize] =
+        check_list(&cx, Dim::Powertrain, lists[Dim::Powertrain as usize])?;
+    // A powertrain without an engine and a transmission (a BEV) names `none` for both: the
+    // study's lists gain it, and the engines and transmissions may be empty when every powertrain
+    // is such a one.
+    let pts = &names[Dim::Powertrain as usize];
+    let engineless = pts.iter().any(|p| !simcore::variant::has_engine(p));
+    let all_engineless = pts.iter().all(|p| !simcore::variant::has_engine(p));
     for d in 0..DIMS {
-        names[d] = check_list(&cx, Dim::ALL[d], lists[d])?;
+        if d == Dim::Powertrain as usize {
+            continue;
+        }
+        let drivetrain = d == Dim::Engine as usize || d == Dim::Transmission as usize;
+        names[d] = if drivetrain && all_engineless && lists[d].is_empty() {
+            Vec::new()
+        } else {
+            check_list(&cx, Dim::ALL[d], lists[d])?
+        };
+        if drivetrain && engineless && !names[d].iter().any(|n| n == simcore::variant::NONE) {
+            names[d].push(simcore::variant::NONE.to_string());
+        }
     }
     let procedures = check_procedures(&cx, &spec.procedures)?;
     let masks = spec
         .exclude
         .iter()
         .map(|r| rule_mask(&cx, r, &names))
+        .chain(drivetrain_masks(&names).into_iter().map(Ok))
         .collect::<Result<Vec<_>, _>>()?;
+    let user_rules = spec.exclude.len();
     // Counted before anything is built: a study of runaway size is refused without allocating it.
     let sizes: [usize; DIMS] = std::array::from_fn(|d| names[d].len());
     let mut combinations = Combinations::new(sizes, &masks);
@@ -369,7 +422,12 @@ pub fn expand(file: &str, text: &str) -> Result<Study, StudyError> {
             ),
         }
     };
-    let ref_trans = index_in(Dim::Transmission, &inh.reference_transmission)?;
+    // The reference transmission matters only to powertrains that have one.
+    let ref_trans = if all_engineless {
+        0
+    } else {
+        index_in(Dim::Transmission, &inh.reference_transmission)?
+    };
     let ref_aero = index_in(Dim::Aero, &inh.reference_aero)?;
     let ref_roll = index_in(Dim::Rolling, &inh.reference_rolling)?;
     let n_mr = names[Dim::MassReduction as usize].len();
@@ -441,12 +499,19 @@ pub fn expand(file: &str, text: &str) -> Result<Study, StudyError> {
             },
         });
     }
+    let engined: Vec<bool> = pt_names
+        .iter()
+        .map(|p| simcore::variant::has_engine(p))
+        .collect();
     let reference_of = |v: &[u16; DIMS]| -> Option<[u16; DIMS]> {
         let mut r = *v;
         if let Some(p) = pt_from[v[Dim::Powertrain as usize] as usize] {
             r[Dim::Powertrain as usize] = p;
         }
-        r[Dim::Transmission as usize] = ref_trans;
+        // A BEV's references are its own, without a transmission to choose.
+        if engined[v[Dim::Powertrain as usize] as usize] {
+            r[Dim::Transmission as usize] = ref_trans;
+        }
         r[Dim::Aero as usize] = ref_aero;
         r[Dim::Rolling as usize] = ref_roll;
         r[Dim::MassReduction as usize] = mr_sized[v[Dim::MassReduction as usize] as usize];
@@ -464,8 +529,13 @@ pub fn expand(file: &str, text: &str) -> Result<Study, StudyError> {
     for v in all.iter() {
         let Some(r) = reference_of(v) else { continue };
         let Some(&ri) = index.get(&r) else {
-            let rule = excluded(&masks, &r)
-                .map_or(String::new(), |i| format!(" (exclude rule {})", i + 1));
+            let rule = excluded(&masks, &r).map_or(String::new(), |i| {
+                if i < user_rules {
+                    format!(" (exclude rule {})", i + 1)
+                } else {
+                    " (its powertrain has no engine and transmission, or needs them)".into()
+                }
+            });
             let key = |d: &[u16; DIMS]| {
                 VariantKey::from_canonical(std::array::from_fn(|k| {
                     names[k][d[k] as usize].as_str()

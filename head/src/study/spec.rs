@@ -15,11 +15,13 @@ pub struct StudySpec {
     pub classes: Vec<Spanned<String>>,
     /// Performance categories (`base`, `premium`).
     pub performance: Vec<Spanned<String>>,
-    /// Powertrains (`conv`; the electrified ones come with their models).
+    /// Powertrains (`conv`, `micro`, `bisg`, `par_hev`, `par_phev20`, `par_phev50`, `bev150`-`bev400`).
     pub powertrains: Vec<Spanned<String>>,
-    /// Engines (catalog names).
+    /// Engines (catalog names); may be left out when every powertrain is a BEV.
+    #[serde(default)]
     pub engines: Vec<Spanned<String>>,
-    /// Transmissions (catalog names).
+    /// Transmissions (catalog names); may be left out when every powertrain is a BEV.
+    #[serde(default)]
     pub transmissions: Vec<Spanned<String>>,
     /// Mass-reduction levels (`MR0`..).
     pub mass_reduction: Vec<Spanned<String>>,

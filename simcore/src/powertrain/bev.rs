@@ -1,6 +1,6 @@
 //! The battery-electric vehicle: one traction machine (Table 68's EM4, 98 % peak, continuous
 //! torque equal to peak: Table 69 and the list after it) driving the wheels through a single
-//! reduction (Tables 57-58: 3.5; the final-drive loss model of Eq 71-74), fed by a high-energy
+//! reduction (`vehicle::build_bev`; the final-drive loss model of Eq 71-74), fed by a high-energy
 //! battery (report "High Energy Battery Model"; BatPaC Tables 20-22, 32-37; 90 % window) that also
 //! carries the accessories (Table 71, BEV column).
 //!

@@ -85,7 +85,9 @@ pub struct BevSizing {
     pub acceleration_power_kw: f64,
     /// The adjusted combined consumption the pack was sized on (Wh/mi, DC).
     pub adjusted_wh_per_mi: f64,
-    /// Achieved 0-60 and 50-80 mph (s).
+    /// Achieved 0-30 mph (s).
+    pub zero_to_thirty_s: f64,
+    /// Achieved 0-60 mph (s).
     pub zero_to_sixty_s: f64,
     /// Achieved 50-80 mph (s).
     pub fifty_to_eighty_s: f64,
@@ -208,6 +210,7 @@ pub fn size_bev(spec: &VehicleSpec, base: &Path) -> Result<BevSizing> {
                 us06_power_kw: us06 / 1000.0,
                 acceleration_power_kw: accel,
                 adjusted_wh_per_mi: adjusted,
+                zero_to_thirty_s: t.zero_to_thirty_s,
                 zero_to_sixty_s: t.zero_to_sixty_s,
                 fifty_to_eighty_s: t.fifty_to_eighty_s,
                 grade_speed_mph: mps_to_mph(max_steady_speed(
@@ -288,8 +291,10 @@ fn search(ok: &dyn Fn(f64) -> Result<bool>) -> Result<f64> {
     Ok((hi * 10.0).ceil() / 10.0)
 }
 
+/// `x` to the step of `step` (0.1, 0.01), divided back so that the value prints as written.
 fn round_to(x: f64, step: f64) -> f64 {
-    (x / step).round() * step
+    let per = (1.0 / step).round();
+    (x * per).round() / per
 }
 
 /// The adjusted combined consumption (Wh/mi) of a BEV driving the UDDS and the HWFET from a full

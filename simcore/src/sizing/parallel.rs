@@ -30,9 +30,9 @@
 //!    fall with the engine's power), the engine is the twin's, with the twin's binding constraint.
 //!
 //! The passes repeat until machine and battery power move less than 0.5 kW, the engine's less than
-//! [`ENGINE_TOLERANCE`] and the battery energy less than 1 %, or come back to where they were two
-//! passes before (then the larger engine of the two is taken); a sizing that has not converged in [`MAX_PASSES`] is an error. A pack
-//! given in full (`[powertrain.battery]`) keeps its power and energy; a machine given in full is
+//! [`ENGINE_TOLERANCE`] and the battery energy less than 1 %, or come back to where an earlier
+//! pass was (a cycle: then the largest engine of the passes in it is taken); a sizing that has
+//! not converged in [`MAX_PASSES`] is an error. A pack given in full (`[powertrain.battery]`) keeps its power and energy; a machine given in full is
 //! sized through its `power_kw`.
 
 use std::path::Path;
@@ -56,7 +56,7 @@ use crate::vehicle::{build, Vehicle, VehicleSpec};
 pub const ENGINE_TOLERANCE: f64 = 0.01;
 
 /// Most passes of the machine, battery and engine sizing (the report: 5 to 10 iterations).
-pub const MAX_PASSES: usize = 6;
+pub const MAX_PASSES: usize = 10;
 /// Share of the engine power the conventional twin needs that a parallel hybrid's engine keeps
 /// (report: "at least 70 percent").
 pub const ENGINE_SHARE: f64 = 0.70;
@@ -184,26 +184,27 @@ pub fn size_parallel(spec: &VehicleSpec, base: &Path) -> Result<(SizingResult, E
             passes: pass,
         };
         // Converged: the same as the last pass. A search that ends within its tolerance can
-        // also alternate between two answers, each pass the other's masses: the same as two
-        // passes ago ends the passes too, with the larger engine of the two (both meet the
+        // also cycle between answers, each pass the masses of another: the same as any earlier
+        // pass ends the passes too, with the largest engine of the cycle (each meets the
         // specifications).
         let n = history.len();
-        if n >= 1 && same(&history[n - 1].0, &now) {
-            return Ok((result, electric));
-        }
-        if n >= 2 && same(&history[n - 2].0, &now) {
-            let (last_now, last_result, last_electric) = history.pop().expect("two passes");
-            return Ok(if last_now.1 > now.1 {
-                (
-                    last_result,
-                    ElectricSizing {
-                        passes: pass,
-                        ..last_electric
-                    },
-                )
-            } else {
-                (result, electric)
-            });
+        if let Some(j) = (0..n).rev().find(|&j| same(&history[j].0, &now)) {
+            if j == n - 1 {
+                return Ok((result, electric));
+            }
+            let mut best = (now.1, result, electric);
+            for (sizes, r, e) in history.drain(j + 1..) {
+                if sizes.1 > best.0 {
+                    best = (sizes.1, r, e);
+                }
+            }
+            return Ok((
+                best.1,
+                ElectricSizing {
+                    passes: pass,
+                    ..best.2
+                },
+            ));
         }
         history.push((now, result, electric));
     }

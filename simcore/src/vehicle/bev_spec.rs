@@ -1,6 +1,7 @@
 //! The components of a battery-electric vehicle file (`[powertrain] kind = "bev"`): one traction
 //! machine (Table 68's EM4, the Bolt's, at 98 % peak with continuous torque equal to peak, Table 69
-//! and the list after it), the single-gear reduction of Tables 57-58 (3.5) and a BatPaC BEV pack
+//! and the list after it), a single reduction (Tables 57-58's final drive behind a one-speed
+//! gear) and a BatPaC BEV pack
 //! (Tables 20-22, 32-37). There is no engine and no gearbox: a file that gives one is refused
 //! naming it.
 //!
@@ -47,7 +48,9 @@ pub struct BevSpec {
     /// Battery pack cost (USD) instead of the BatPaC look-up's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub battery_cost_usd: Option<f64>,
-    /// Reduction ratio, machine to wheels; default the class's single gear (Tables 57-58: 3.5).
+    /// Overall reduction ratio, machine to wheels; default Table 57's single-gear final drive
+    /// behind the one-speed gear that puts the machine's maximum speed at 105 mph
+    /// (`vehicle::build_bev`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub final_drive: Option<f64>,
     /// Efficiency of the battery while charging (Eq 19 `η_ess`); default 0.99.

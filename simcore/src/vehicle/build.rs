@@ -559,6 +559,39 @@ pub(super) fn targets(spec: &VehicleSpec, class: Option<&ClassData>) -> Option<T
     })
 }
 
+/// A traction pack: the one given in full (its energy and its power at mid-window read back), or
+/// the BatPaC pack of `design` for the class group at the sized energy (kWh) and power (kW), the
+/// look-up's mass and cost replaced by the file's where it gives them. Returns the pack and its
+/// rated energy and power.
+pub(super) fn traction_pack(
+    given: Option<&crate::components::battery::BatteryParams>,
+    (design, group): (PackDesign, ClassGroup),
+    (energy_kwh, power_kw): (f64, f64),
+    (mass_kg, cost_usd): (Option<f64>, Option<f64>),
+) -> Result<(Battery, f64, f64)> {
+    if let Some(b) = given {
+        let battery = Battery::new(b.clone())?;
+        let (lo, hi) = battery.soc_window();
+        let mid = crate::components::battery::BatteryState::at_rest(0.5 * (lo + hi));
+        let power = battery.max_discharge_power_w(&mid);
+        let energy = battery.total_energy_j();
+        return Ok((battery, energy / 3.6e6, power / 1000.0));
+    }
+    let mut params = crate::components::battery::BatteryParams::from_catalog(
+        design,
+        group,
+        energy_kwh * 3.6e6,
+        power_kw * 1000.0,
+    )?;
+    if let Some(kg) = mass_kg {
+        params.mass_kg = kg;
+    }
+    if let Some(usd) = cost_usd {
+        params.cost_usd = usd;
+    }
+    Ok((Battery::new(params)?, energy_kwh, power_kw))
+}
+
 /// A parallel hybrid's machine and battery, built from its file.
 struct ParallelParts {
     machine: std::sync::Arc<ElectricMachine>,
@@ -579,41 +612,18 @@ fn parallel_parts(
         &parallel_machine_params(p, plug_in, d.motor_power_kw)?,
         Some(parallel_machine_context(plug_in)),
     )?;
-    let (battery, battery_energy_kwh, battery_power_kw) = match &p.battery {
-        Some(b) => {
-            let battery = Battery::new(b.clone())?;
-            let (lo, hi) = battery.soc_window();
-            let mid = crate::components::battery::BatteryState::at_rest(0.5 * (lo + hi));
-            let power = battery.max_discharge_power_w(&mid);
-            let energy = battery.total_energy_j();
-            (battery, energy / 3.6e6, power / 1000.0)
-        }
-        None => {
-            let design = match p.aer_mi {
-                None => PackDesign::FullHev,
-                Some(20) => PackDesign::Phev20,
-                Some(_) => PackDesign::Phev50,
-            };
-            let group = ClassGroup::of_class(class.map_or(VehicleClass::Midsize, |c| c.class));
-            let mut params = crate::components::battery::BatteryParams::from_catalog(
-                design,
-                group,
-                d.battery_energy_kwh * 3.6e6,
-                d.battery_power_kw * 1000.0,
-            )?;
-            if let Some(kg) = p.battery_mass_kg {
-                params.mass_kg = kg;
-            }
-            if let Some(usd) = p.battery_cost_usd {
-                params.cost_usd = usd;
-            }
-            (
-                Battery::new(params)?,
-                d.battery_energy_kwh,
-                d.battery_power_kw,
-            )
-        }
+    let design = match p.aer_mi {
+        None => PackDesign::FullHev,
+        Some(20) => PackDesign::Phev20,
+        Some(_) => PackDesign::Phev50,
     };
+    let group = ClassGroup::of_class(class.map_or(VehicleClass::Midsize, |c| c.class));
+    let (battery, battery_energy_kwh, battery_power_kw) = traction_pack(
+        p.battery.as_ref(),
+        (design, group),
+        (d.battery_energy_kwh, d.battery_power_kw),
+        (p.battery_mass_kg, p.battery_cost_usd),
+    )?;
     Ok(ParallelParts {
         machine,
         rating: crate::powertrain::Rating {

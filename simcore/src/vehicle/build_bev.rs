@@ -3,18 +3,29 @@
 //! 32-37), the single reduction (Tables 57-58), and the masses: the glider (Tables 47-54), the
 //! machine (its catalog mass, the report's `0.0639176·P + 46.0497` kg of "Electric Drive System
 //! Weight Determination"), the
-//! pack (the BatPaC look-up) and the reduction. The report's row for the single gear's mass
+//! pack (the BatPaC look-up) and the reduction.
+//!
+//! The reduction: Tables 57-58 give the single gear's final drive, 3.5 in every class, but not
+//! the one-speed gear ahead of it (an Autonomie single-gear transmission has one). Through 3.5
+//! alone the Bolt's machine (8810 rpm) would be torque-bound to some 90 mph and reach 197 mph,
+//! and the 0-60 mph target would take a machine of some 250 kW in a midsize car. The default
+//! overall ratio is the one-speed gear with that final drive that puts the machine's maximum
+//! speed at [`REDUCTION_TOP_SPEED_MPH`]: 6.57 for a midsize car (the Bolt's own is 7.05, its top
+//! speed 93 mph). `final_drive` in the file gives the overall ratio instead.
+//!
+//! The report's row for the single gear's mass
 //! ("FD-Front Single Gear", Figure 215) is unreadable in its text; the reduction takes the
 //! class's final-drive mass of the automatic transmissions (Table 62).
 
 use super::bev_spec::{bev_machine_context, BevSpec};
-use super::build::{accessories, chassis_and_wheel, glider_kg, gvwr_kg, targets, Levels};
+use super::build::{
+    accessories, chassis_and_wheel, glider_kg, gvwr_kg, targets, traction_pack, Levels,
+};
 use super::spec::VehicleSpec;
 use super::{MassBreakdown, Vehicle};
 use crate::catalog::batpac::ClassGroup;
 use crate::catalog::classes::{ClassData, VehicleClass};
 use crate::catalog::electrification::ElectrifiedPowertrain;
-use crate::components::battery::{Battery, BatteryParams, BatteryState};
 use crate::components::electric_machine::ElectricMachine;
 use crate::components::final_drive::FinalDrive;
 use crate::control::driver::Driver;
@@ -22,6 +33,11 @@ use crate::error::{Error, Result};
 use crate::powertrain::bev::{Bev, BevRating};
 use crate::powertrain::{Body, Powertrain};
 use crate::procedures::cold_start::ColdStartRule;
+use crate::units::mph_to_mps;
+
+/// The speed (mph) at which the default reduction puts the machine's maximum speed: the report's
+/// 100 mph top-speed requirement (Vehicle Technical Specifications) and 5 % to spare.
+pub const REDUCTION_TOP_SPEED_MPH: f64 = 105.0;
 
 /// Builds a BEV.
 pub(super) fn build_bev(
@@ -35,39 +51,31 @@ pub(super) fn build_bev(
         Some(bev_machine_context()),
     )?;
     let group = ClassGroup::of_class(class.map_or(VehicleClass::Midsize, |c| c.class));
-    let (battery, battery_energy_kwh, battery_power_kw) = match &b.battery {
-        Some(p) => {
-            let battery = Battery::new(p.clone())?;
-            let (lo, hi) = battery.soc_window();
-            let mid = BatteryState::at_rest(0.5 * (lo + hi));
-            let power = battery.max_discharge_power_w(&mid);
-            let energy = battery.total_energy_j();
-            (battery, energy / 3.6e6, power / 1000.0)
-        }
-        None => {
-            let mut params = BatteryParams::from_catalog(
-                b.pack_design(),
-                group,
-                d.battery_energy_kwh * 3.6e6,
-                d.battery_power_kw * 1000.0,
-            )?;
-            if let Some(kg) = b.battery_mass_kg {
-                params.mass_kg = kg;
-            }
-            if let Some(usd) = b.battery_cost_usd {
-                params.cost_usd = usd;
-            }
-            (
-                Battery::new(params)?,
-                d.battery_energy_kwh,
-                d.battery_power_kw,
-            )
-        }
-    };
+    let (battery, battery_energy_kwh, battery_power_kw) = traction_pack(
+        b.battery.as_ref(),
+        (b.pack_design(), group),
+        (d.battery_energy_kwh, d.battery_power_kw),
+        (b.battery_mass_kg, b.battery_cost_usd),
+    )?;
+    let levels = Levels::of(spec)?;
+    let glider_kg = glider_kg(spec, class, levels.mass_reduction);
+    // The reduction: the file's, or Table 57's single-gear final drive behind the one-speed gear
+    // that puts the machine's maximum speed at REDUCTION_TOP_SPEED_MPH.
+    let radius = spec
+        .wheel
+        .radius_m
+        .or(class.map(|c| c.wheel_radius_m))
+        .unwrap_or(0.33);
     let ratio = match (b.final_drive, class) {
         (Some(r), _) => r,
-        (None, Some(c)) => c.final_drive_ratio("single_gear", false)?,
-        (None, None) => 3.5,
+        (None, c) => {
+            let fd = match c {
+                Some(c) => c.final_drive_ratio("single_gear", false)?,
+                None => 3.5,
+            };
+            let overall = machine.max_speed_radps * radius / mph_to_mps(REDUCTION_TOP_SPEED_MPH);
+            (overall * 100.0).round().max(fd * 100.0) / 100.0
+        }
     };
     let mut reduction = FinalDrive::new(ratio)?;
     let reduction_kg = match class {
@@ -75,8 +83,6 @@ pub(super) fn build_bev(
         None => 0.0,
     };
 
-    let levels = Levels::of(spec)?;
-    let glider_kg = glider_kg(spec, class, levels.mass_reduction);
     let machine_kg = machine.mass_kg;
     let curb_kg = glider_kg + machine_kg + battery.mass_kg() + reduction_kg;
     let (chassis, wheel) = chassis_and_wheel(spec, class, &levels, glider_kg, curb_kg)?;

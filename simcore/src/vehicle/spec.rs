@@ -388,13 +388,18 @@ impl VehicleSpec {
                             Some(if p == "par_phev20" { 20 } else { 50 }),
                         ),
                     )),
-                    other => {
-                        return Err(Error::Spec {
-                            file: key.to_string(),
-                            field: "powertrain".into(),
-                            reason: format!("`{other}` is not modelled"),
-                        })
-                    }
+                    p => match crate::variant::bev_range_mi(p) {
+                        Some(range) => {
+                            PowertrainSpec::Bev(Box::new(super::bev_spec::BevSpec::of_range(range)))
+                        }
+                        None => {
+                            return Err(Error::Spec {
+                                file: key.to_string(),
+                                field: "powertrain".into(),
+                                reason: format!("`{p}` is not modelled"),
+                            })
+                        }
+                    },
                 }
             },
             layout: Layout::Tagged,
