@@ -16,6 +16,8 @@
 #                           2012_Ford_Fusion.yaml), hybrid (udds_par_hev_0p1s, the midsize
 #                           parallel HEV, against FASTSim's 2016_TOYOTA_Prius_Two.yaml) or mild
 #                           (udds_bisg_0p1s, the midsize BISG mild hybrid, against the same Prius)
+#                           or bev (udds_bev300_0p1s, the midsize BEV300, against FASTSim's
+#                           2020 Chevrolet Bolt EV thrml.yaml)
 set -euo pipefail
 
 FASTSIM_VERSION="3.1.0"
@@ -24,7 +26,8 @@ case "$BENCH_CASE" in
     conventional) BENCH_ID="udds_midsize_0p1s"; CASE_LABEL="midsize conventional" ;;
     hybrid) BENCH_ID="udds_par_hev_0p1s"; CASE_LABEL="midsize parallel HEV vs FASTSim's Prius" ;;
     mild) BENCH_ID="udds_bisg_0p1s"; CASE_LABEL="midsize BISG mild hybrid vs FASTSim's Prius" ;;
-    *) echo "bench-vs-fastsim: error: BENCH_CASE must be conventional, hybrid or mild, got '$BENCH_CASE'" >&2; exit 2 ;;
+    bev) BENCH_ID="udds_bev300_0p1s"; CASE_LABEL="midsize BEV300 vs FASTSim's Bolt" ;;
+    *) echo "bench-vs-fastsim: error: BENCH_CASE must be conventional, hybrid, mild or bev, got '$BENCH_CASE'" >&2; exit 2 ;;
 esac
 # FASTSim's side: the Prius for both hybrid cases.
 FASTSIM_KIND="$BENCH_CASE"

@@ -1,5 +1,5 @@
-//! One UDDS at 0.1 s for the midsize example vehicle, and for its BISG mild-hybrid and parallel
-//! HEV versions: the speed targets of the simulation core.
+//! One UDDS at 0.1 s for the midsize example vehicle, for its BISG mild-hybrid and parallel HEV
+//! versions, and for the midsize BEV300: the speed targets of the simulation core.
 
 use std::path::Path;
 
@@ -27,6 +27,11 @@ fn udds(c: &mut Criterion) {
     let par = build(&spec, &dir).expect("builds");
     c.bench_function("udds_par_hev_0p1s", |b| {
         b.iter(|| simulate(&par, &cyc, &SimOptions::default()).expect("runs"))
+    });
+    let spec = VehicleSpec::from_path(&dir.join("midsize_bev300.toml")).expect("example vehicle");
+    let bev = build(&spec, &dir).expect("builds");
+    c.bench_function("udds_bev300_0p1s", |b| {
+        b.iter(|| simulate(&bev, &cyc, &SimOptions::default()).expect("runs"))
     });
 }
 
