@@ -21,7 +21,7 @@ use crate::components::battery::{Battery, BatteryState};
 use crate::components::electric_machine::{ElectricMachine, EmHeatState};
 use crate::components::final_drive::FinalDrive;
 use crate::num;
-use crate::powertrain::electric_drive::{Drive, Served};
+use crate::powertrain::electric_drive::Drive;
 use crate::powertrain::{Body, Demand, StepEnv, StepOut};
 
 /// The sized values a BEV was built from (the record's knobs, which a dependent inherits).
@@ -166,12 +166,7 @@ impl Prepared<'_> {
             out.gear = 1;
             out.ratio = 1.0;
             out.locked = true;
-            let served = Served {
-                torque_nm: 0.0,
-                speed_mid_radps: 0.0,
-                electrical_w: 0.0,
-                point: self.pt.battery.point(&st.battery),
-            };
+            let served = drive.served_at_rest(&st.battery);
             drive.book::<FULL>(served, &mut out, (&mut st.battery, &mut st.heat), dt, 0.0);
             return out;
         }
@@ -201,8 +196,8 @@ impl Prepared<'_> {
         } else {
             self.machine_torque_for(w, f_dem * self.r)
         };
+        // Each run of the step assigns every field it books, so a run again starts clean.
         let served = drive.serve(w, lim, &mut out, |assist_max, regen_max, out| {
-            *out = StepOut::default();
             let t_m = num::clamp(t_req, -regen_max, assist_max);
             let f_axle = self.axle_torque(w, t_m) / self.r;
             // The friction brakes take what the machine could not of a braking demand.

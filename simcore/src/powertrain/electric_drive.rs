@@ -219,6 +219,18 @@ impl Drive<'_> {
         }
     }
 
+    /// The machine at rest for a whole step (a vehicle waiting at a stop): no torque, no speed,
+    /// no electrical power; booked, the battery feeds the accessories alone.
+    #[inline(always)]
+    pub fn served_at_rest(&self, battery: &BatteryState) -> Served {
+        Served {
+            torque_nm: 0.0,
+            speed_mid_radps: 0.0,
+            electrical_w: 0.0,
+            point: self.battery.point(battery),
+        }
+    }
+
     /// Books a served step of `dt` into `out`: the machine's heat index, the battery (machine and
     /// accessories), the step's net battery energy (`battery_before_j` already drawn in the step,
     /// a start's) and, with `FULL`, the machine's work and loss, the accessories and the battery

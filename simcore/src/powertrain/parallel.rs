@@ -52,7 +52,7 @@ use crate::components::engine::{Engine, EngineState};
 use crate::interp::Table1;
 use crate::num;
 use crate::powertrain::conventional::{self, ConvState, Conventional};
-use crate::powertrain::electric_drive::{power_limited_torque, Drive, Served, LIMIT_MARGIN};
+use crate::powertrain::electric_drive::{power_limited_torque, Drive, LIMIT_MARGIN};
 use crate::powertrain::mild::CS_POWER_FRACTION;
 use crate::powertrain::stop_start::{book_crank, book_spin_down, restarted, CrankEnergy};
 use crate::powertrain::{Body, CrankMachine, Demand, EnergyLedger, StepEnv, StepOut};
@@ -374,12 +374,7 @@ impl Prepared<'_> {
             let mut out = self
                 .conv
                 .step_decoupled_at_rest::<FULL>(&mut st.conv, demand, env);
-            let served = Served {
-                torque_nm: 0.0,
-                speed_mid_radps: 0.0,
-                electrical_w: 0.0,
-                point: self.pt.battery.point(&st.battery),
-            };
+            let served = drive.served_at_rest(&st.battery);
             let state = (&mut st.battery, &mut st.heat);
             drive.book::<FULL>(served, &mut out, state, env.dt, 0.0);
             return out;

@@ -22,7 +22,7 @@
 use crate::cycle::{BuiltinCycle, DriveCycle};
 use crate::error::{Error, Result};
 use crate::powertrain::Powertrain;
-use crate::sim::{simulate, CycleResult, SimOptions};
+use crate::sim::{simulate, CycleResult, SimOptions, Trace};
 use crate::units::mph_to_mps;
 use crate::vehicle::Vehicle;
 
@@ -49,6 +49,27 @@ pub struct Segment {
     pub duration_s: f64,
     /// SOC at its start and end.
     pub soc: (f64, f64),
+}
+
+impl Segment {
+    /// A segment not yet driven, from SOC `soc`.
+    fn starting(name: &str, soc: f64) -> Self {
+        Self {
+            name: name.into(),
+            distance_m: 0.0,
+            battery_j: 0.0,
+            duration_s: 0.0,
+            soc: (soc, soc),
+        }
+    }
+
+    /// Adds a driven piece that ended at SOC `end`.
+    fn add(&mut self, r: &CycleResult, end: f64) {
+        self.distance_m += r.distance_m;
+        self.battery_j += r.battery_j;
+        self.duration_s += r.duration_s;
+        self.soc.1 = end;
+    }
 }
 
 /// The MCT's results.
@@ -106,12 +127,12 @@ pub fn run_bev_test(veh: &Vehicle, dt_s: f64) -> Result<BevTest> {
     let left = b.battery.energy_between_j(soc_min, t.soc);
     let mid = left - (1.0 + MID_CSC_MARGIN) * fixed3;
     if mid > 0.0 {
-        t.csc("csc_mid", Some(mid))?;
+        t.csc_mid(mid)?;
     }
     t.cycle(udds)?;
     t.cycle(hwfet)?;
     t.cycle(udds)?;
-    t.csc("csc_end", None)?;
+    t.csc_end()?;
 
     let ube: f64 = t.segments.iter().map(|s| s.battery_j).sum();
     let mean = |name: &str| {
@@ -187,92 +208,97 @@ impl Mct<'_> {
         Ok(())
     }
 
-    /// A constant-speed cycle: of net energy `energy_j` (the mid-test CSC), or until the battery
-    /// is spent (the end-of-test CSC, `None`).
-    fn csc(&mut self, name: &str, energy_j: Option<f64>) -> Result<()> {
+    /// A piece `name` of constant-speed cycle of `piece_s` at the CSC speed from the current SOC, with its
+    /// time series when `record`.
+    fn piece(
+        &self,
+        name: &str,
+        piece_s: f64,
+        record: bool,
+    ) -> Result<(CycleResult, Option<Trace>)> {
         let v = mph_to_mps(CSC_SPEED_MPH);
-        let (mut distance, mut battery, mut duration) = (0.0, 0.0, 0.0);
-        let start = self.soc;
+        let cycle = DriveCycle::new(name, vec![0.0, piece_s], vec![v, v], vec![], vec![])?
+            .resample(self.dt_s)?;
+        simulate(self.veh, &cycle, &self.opts(record))
+    }
+
+    /// The mid-test constant-speed cycle, of net energy `target_j`: whole pieces while they fit,
+    /// then one as long as the energy left at the last piece's power.
+    fn csc_mid(&mut self, target_j: f64) -> Result<()> {
+        let mut seg = Segment::starting("csc_mid", self.soc);
         let mut piece_s = CSC_PIECE_S;
         for _ in 0..MAX_PIECES {
-            if let Some(target) = energy_j {
-                if battery >= target {
+            if seg.battery_j >= target_j {
+                break;
+            }
+            let (r, _) = self.piece("csc_mid", piece_s, false)?;
+            let end = r.soc_end.unwrap_or(self.soc);
+            if end <= self.soc_min {
+                return Err(Error::Simulation {
+                    cycle: seg.name,
+                    step: 0,
+                    time_s: seg.duration_s + r.duration_s,
+                    reason: "the battery is spent in the mid-test constant-speed cycle".into(),
+                });
+            }
+            let left = target_j - seg.battery_j;
+            if r.battery_j > left && piece_s == CSC_PIECE_S {
+                piece_s = (CSC_PIECE_S * left / r.battery_j / self.dt_s).round() * self.dt_s;
+                if piece_s < self.dt_s {
                     break;
                 }
+                continue;
             }
-            let cycle = DriveCycle::new(name, vec![0.0, piece_s], vec![v, v], vec![], vec![])?
-                .resample(self.dt_s)?;
-            let (r, _) = simulate(self.veh, &cycle, &self.opts(false))?;
+            seg.add(&r, end);
+            self.soc = end;
+            if piece_s < CSC_PIECE_S {
+                break;
+            }
+        }
+        self.segments.push(seg);
+        Ok(())
+    }
+
+    /// The end-of-test constant-speed cycle, until the battery is spent: whole pieces, and the one
+    /// in which it is spent driven again step by step to the step in which the SOC reaches the
+    /// bottom of its window.
+    fn csc_end(&mut self) -> Result<()> {
+        let mut seg = Segment::starting("csc_end", self.soc);
+        for _ in 0..MAX_PIECES {
+            let (r, _) = self.piece("csc_end", CSC_PIECE_S, false)?;
             let end = r.soc_end.unwrap_or(self.soc);
-            if let Some(target) = energy_j {
-                if end <= self.soc_min {
-                    return Err(Error::Simulation {
-                        cycle: name.into(),
-                        step: 0,
-                        time_s: duration + r.duration_s,
-                        reason: "the battery is spent in the mid-test constant-speed cycle".into(),
-                    });
-                }
-                let left = target - battery;
-                if r.battery_j > left && piece_s == CSC_PIECE_S {
-                    // The last piece: as long as the energy left, at this piece's power.
-                    piece_s = (CSC_PIECE_S * left / r.battery_j / self.dt_s).round() * self.dt_s;
-                    if piece_s < self.dt_s {
-                        break;
-                    }
-                    continue;
-                }
-            } else if end <= self.soc_min {
-                // The battery is spent in this piece: drive it again step by step to the step in
-                // which the SOC reaches the bottom of its window.
-                let (_, trace) = simulate(self.veh, &cycle, &self.opts(true))?;
+            if end <= self.soc_min {
+                let (_, trace) = self.piece("csc_end", CSC_PIECE_S, true)?;
                 let tr = trace.expect("a recorded trace");
                 let dt = self.dt_s;
-                let (mut d, mut e, mut v_prev) = (0.0, 0.0, v);
+                let (mut d, mut e, mut v_prev) = (0.0, 0.0, mph_to_mps(CSC_SPEED_MPH));
                 for k in 0..tr.time_s.len() {
                     d += 0.5 * (v_prev + tr.speed_mps[k]) * dt;
                     e += tr.battery_power_w[k] * dt;
                     v_prev = tr.speed_mps[k];
                     let soc = tr.soc[k].unwrap_or(end);
                     if soc <= self.soc_min {
+                        seg.distance_m += d;
+                        seg.battery_j += e;
+                        seg.duration_s += tr.time_s[k];
+                        seg.soc.1 = soc;
                         self.soc = soc;
-                        self.segments.push(Segment {
-                            name: name.into(),
-                            distance_m: distance + d,
-                            battery_j: battery + e,
-                            duration_s: duration + tr.time_s[k],
-                            soc: (start, soc),
-                        });
+                        self.segments.push(seg);
                         return Ok(());
                     }
                 }
             }
-            distance += r.distance_m;
-            battery += r.battery_j;
-            duration += r.duration_s;
+            seg.add(&r, end);
             self.soc = end;
-            if energy_j.is_some() && piece_s < CSC_PIECE_S {
-                break;
-            }
         }
-        if energy_j.is_none() {
-            return Err(Error::Simulation {
-                cycle: name.into(),
-                step: 0,
-                time_s: duration,
-                reason: format!(
-                    "the battery is not spent after {:.0} h at {CSC_SPEED_MPH} mph",
-                    duration / 3600.0
-                ),
-            });
-        }
-        self.segments.push(Segment {
-            name: name.into(),
-            distance_m: distance,
-            battery_j: battery,
-            duration_s: duration,
-            soc: (start, self.soc),
-        });
-        Ok(())
+        Err(Error::Simulation {
+            cycle: seg.name,
+            step: 0,
+            time_s: seg.duration_s,
+            reason: format!(
+                "the battery is not spent after {:.0} h at {CSC_SPEED_MPH} mph",
+                seg.duration_s / 3600.0
+            ),
+        })
     }
 }

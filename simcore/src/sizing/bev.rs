@@ -27,15 +27,15 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::parallel::{machine_electrical_w, peak_wheel_power_w, ADJUSTMENT, DRIVELINE_EFFICIENCY};
+use super::parallel::{
+    adjusted_wh_per_mi, machine_electrical_w, peak_wheel_power_w, DRIVELINE_EFFICIENCY,
+};
 use super::{grade_mass_kg, targets_of, Constraint};
 use crate::cycle::BuiltinCycle;
 use crate::error::{Error, Result};
 use crate::powertrain::Powertrain;
 use crate::procedures::performance::{acceleration_times, max_steady_speed};
-use crate::procedures::run_builtin_cycle_with;
 use crate::record::Knob;
-use crate::sim::SimOptions;
 use crate::units::{mph_to_mps, mps_to_mph, M_PER_MILE};
 use crate::vehicle::spec::PowertrainSpec;
 use crate::vehicle::{build, Targets, Vehicle, VehicleSpec};
@@ -149,10 +149,10 @@ pub fn size_bev(spec: &VehicleSpec, base: &Path) -> Result<BevSizing> {
             binding = Constraint::Gradeability;
         }
         let veh = at(spec, base, new_motor, energy, bpower, fixed_pack)?;
-        let (new_energy, new_bpower, adjusted) = if fixed_pack {
-            (energy, bpower, adjusted_wh_per_mi(&veh)?)
+        let adjusted = adjusted_wh_per_mi(&veh)?;
+        let (new_energy, new_bpower) = if fixed_pack {
+            (energy, bpower)
         } else {
-            let adjusted = adjusted_wh_per_mi(&veh)?;
             let Powertrain::Bev(pt) = &veh.powertrain else {
                 unreachable!("built from a BEV file")
             };
@@ -160,7 +160,7 @@ pub fn size_bev(spec: &VehicleSpec, base: &Path) -> Result<BevSizing> {
             let e = adjusted * (range_m / M_PER_MILE) / (hi - lo) / 1000.0;
             let p = (machine_electrical_w(&veh, new_motor * 1000.0) + veh.body.accessories.power_w)
                 / 1000.0;
-            (round_to(e, 0.01), round_to(p, 0.1), adjusted)
+            (round_to(e, 0.01), round_to(p, 0.1))
         };
         passes.push(BevPass {
             motor_power_kw: new_motor,
@@ -295,16 +295,4 @@ fn search(ok: &dyn Fn(f64) -> Result<bool>) -> Result<f64> {
 fn round_to(x: f64, step: f64) -> f64 {
     let per = (1.0 / step).round();
     (x * per).round() / per
-}
-
-/// The adjusted combined consumption (Wh/mi) of a BEV driving the UDDS and the HWFET from a full
-/// charge: the net battery energy per distance, 55/45, over [`ADJUSTMENT`].
-fn adjusted_wh_per_mi(veh: &Vehicle) -> Result<f64> {
-    let o = SimOptions::default();
-    let wh_mi = |c: BuiltinCycle| -> Result<f64> {
-        let r = run_builtin_cycle_with(veh, c, 0.1, &o)?.0;
-        Ok(r.battery_j / 3600.0 / (r.distance_m / M_PER_MILE))
-    };
-    let combined = 0.55 * wh_mi(BuiltinCycle::Udds)? + 0.45 * wh_mi(BuiltinCycle::Hwfet)?;
-    Ok(combined / ADJUSTMENT)
 }

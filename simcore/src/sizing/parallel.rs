@@ -269,15 +269,18 @@ fn at_base(m: &crate::components::electric_machine::ElectricMachine, p_w: f64) -
     m.electrical_power_w(w, (p_w / w).min(m.peak_torque_nm * p_w / m.peak_power_w))
 }
 
-/// The adjusted combined electricity (Wh/mi) of a plug-in driving the UDDS and the HWFET from a
-/// full charge: the net battery energy per distance, 55/45, over [`ADJUSTMENT`].
-fn adjusted_wh_per_mi(veh: &Vehicle) -> Result<f64> {
-    let Powertrain::Parallel(p) = &veh.powertrain else {
-        return Err(Error::Sizing {
-            reason: "a plug-in's battery energy is sized on a plug-in".into(),
-        });
+/// The adjusted combined electricity (Wh/mi) of a plug-in or a BEV driving the UDDS and the HWFET
+/// from a full charge: the net battery energy per distance, 55/45, over [`ADJUSTMENT`].
+pub(super) fn adjusted_wh_per_mi(veh: &Vehicle) -> Result<f64> {
+    let full = match &veh.powertrain {
+        Powertrain::Parallel(p) => p.battery.soc_window().1,
+        Powertrain::Bev(b) => b.battery.soc_window().1,
+        _ => {
+            return Err(Error::Sizing {
+                reason: "a battery's energy for a range is sized on a plug-in or a BEV".into(),
+            })
+        }
     };
-    let full = p.battery.soc_window().1;
     let o = SimOptions {
         initial_soc: Some(full),
         charge_depleting: true,

@@ -273,15 +273,7 @@ pub fn build(spec: &VehicleSpec, base_dir: &Path) -> Result<Vehicle> {
     final_drive.spin_in_road_load = chassis.road_load.is_coastdown();
     let test_kg = chassis.mass_kg;
     let radius = wheel.radius_m;
-    let electrified = match spec.powertrain {
-        PowertrainSpec::Micro(_) => Some(ElectrifiedPowertrain::Micro),
-        PowertrainSpec::Bisg(_) => Some(ElectrifiedPowertrain::MildBisg),
-        PowertrainSpec::ParallelHev(_) => Some(ElectrifiedPowertrain::ParallelHev),
-        PowertrainSpec::ParallelPhev(_) => Some(ElectrifiedPowertrain::ParallelPhev),
-        PowertrainSpec::Conventional(_) => None,
-        PowertrainSpec::Bev(_) => Some(ElectrifiedPowertrain::Bev),
-    };
-    let accessories = accessories(spec, class.as_ref(), electrified)?;
+    let accessories = accessories(spec, class.as_ref(), spec.powertrain.electrified())?;
 
     // Controls.
     let n = gearbox.n_gears();

@@ -25,7 +25,6 @@ use super::spec::VehicleSpec;
 use super::{MassBreakdown, Vehicle};
 use crate::catalog::batpac::ClassGroup;
 use crate::catalog::classes::{ClassData, VehicleClass};
-use crate::catalog::electrification::ElectrifiedPowertrain;
 use crate::components::electric_machine::ElectricMachine;
 use crate::components::final_drive::FinalDrive;
 use crate::control::driver::Driver;
@@ -59,36 +58,30 @@ pub(super) fn build_bev(
     )?;
     let levels = Levels::of(spec)?;
     let glider_kg = glider_kg(spec, class, levels.mass_reduction);
-    // The reduction: the file's, or Table 57's single-gear final drive behind the one-speed gear
-    // that puts the machine's maximum speed at REDUCTION_TOP_SPEED_MPH.
-    let radius = spec
-        .wheel
-        .radius_m
-        .or(class.map(|c| c.wheel_radius_m))
-        .unwrap_or(0.33);
-    let ratio = match (b.final_drive, class) {
-        (Some(r), _) => r,
-        (None, c) => {
-            let fd = match c {
-                Some(c) => c.final_drive_ratio("single_gear", false)?,
-                None => 3.5,
-            };
-            let overall = machine.max_speed_radps * radius / mph_to_mps(REDUCTION_TOP_SPEED_MPH);
-            (overall * 100.0).round().max(fd * 100.0) / 100.0
-        }
-    };
-    let mut reduction = FinalDrive::new(ratio)?;
     let reduction_kg = match class {
         Some(c) => c.final_drive_mass_kg(crate::catalog::transmissions::get("6AU")?.mass_key)?,
         None => 0.0,
     };
-
-    let machine_kg = machine.mass_kg;
-    let curb_kg = glider_kg + machine_kg + battery.mass_kg() + reduction_kg;
+    let curb_kg = glider_kg + machine.mass_kg + battery.mass_kg() + reduction_kg;
     let (chassis, wheel) = chassis_and_wheel(spec, class, &levels, glider_kg, curb_kg)?;
-    reduction.spin_in_road_load = chassis.road_load.is_coastdown();
     let test_kg = chassis.mass_kg;
-    // The machine must turn the wheels at the class's top speed.
+    // The reduction: the file's, or Table 57's single-gear final drive behind the one-speed gear
+    // that puts the machine's maximum speed at REDUCTION_TOP_SPEED_MPH.
+    let ratio = match b.final_drive {
+        Some(r) => r,
+        None => {
+            let fd = match class {
+                Some(c) => c.final_drive_ratio("single_gear", false)?,
+                None => 3.5,
+            };
+            let overall =
+                machine.max_speed_radps * wheel.radius_m / mph_to_mps(REDUCTION_TOP_SPEED_MPH);
+            (overall * 100.0).round().max(fd * 100.0) / 100.0
+        }
+    };
+    let mut reduction = FinalDrive::new(ratio)?;
+    reduction.spin_in_road_load = chassis.road_load.is_coastdown();
+    // A ratio that leaves the vehicle slower than 20 m/s at the machine's top speed is refused.
     let top = machine.max_speed_radps / (ratio / wheel.radius_m);
     if top.is_nan() || top <= 20.0 {
         return Err(Error::Spec {
@@ -97,7 +90,7 @@ pub(super) fn build_bev(
             reason: format!("a ratio of {ratio} leaves a top speed of {top:.1} m/s"),
         });
     }
-    let accessories = accessories(spec, class, Some(ElectrifiedPowertrain::Bev))?;
+    let accessories = accessories(spec, class, spec.powertrain.electrified())?;
     let name = spec.name.clone().unwrap_or_else(|| match class {
         Some(c) => format!("{}/{}/BEV{}", c.class, c.performance, b.range_mi),
         None => "vehicle".to_string(),

@@ -211,6 +211,19 @@ impl PowertrainSpec {
         }
     }
 
+    /// The catalog's name of an electrified powertrain (its Table 71 column, its machine maps);
+    /// `None` for a conventional one.
+    pub fn electrified(&self) -> Option<ElectrifiedPowertrain> {
+        match self {
+            PowertrainSpec::Conventional(_) => None,
+            PowertrainSpec::Micro(_) => Some(ElectrifiedPowertrain::Micro),
+            PowertrainSpec::Bisg(_) => Some(ElectrifiedPowertrain::MildBisg),
+            PowertrainSpec::ParallelHev(_) => Some(ElectrifiedPowertrain::ParallelHev),
+            PowertrainSpec::ParallelPhev(_) => Some(ElectrifiedPowertrain::ParallelPhev),
+            PowertrainSpec::Bev(_) => Some(ElectrifiedPowertrain::Bev),
+        }
+    }
+
     /// The engine, where the powertrain has one.
     pub fn engine(&self) -> Option<&EngineSpec> {
         match self {
